@@ -1,0 +1,8 @@
+//! # dualarm
+//!
+//! Cooperative control of two robot arms that hold one object.
+
+pub mod files;
+pub mod kinematics;
+pub mod model;
+pub mod spatial;

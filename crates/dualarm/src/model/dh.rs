@@ -1,0 +1,228 @@
+//! Serial chains from Denavit-Hartenberg tables in TOML, in the standard (classic) or the
+//! modified (Craig) convention.
+//!
+//! ```toml
+//! name = "planar_3r"
+//! convention = "standard"        # or "modified"
+//! base = { xyz = [0, 0, 0], rpy = [0, 0, 0] }   # optional: world... of the DH frame 0 in the base
+//! tool = { xyz = [0, 0, 0], rpy = [0, 0, 0] }   # optional: tool frame in the last DH frame
+//!
+//! [[joints]]
+//! name = "q1"            # optional, default "joint1", ...
+//! type = "revolute"      # or "prismatic"; default revolute
+//! a = 1.0                # m
+//! alpha = 0.0            # rad
+//! d = 0.0                # m
+//! theta = 0.0            # rad
+//! sign = 1               # optional, 1 or -1
+//! lower = -3.14          # optional range of q (rad or m); omit both for a continuous joint
+//! upper = 3.14
+//! ```
+//!
+//! **Standard** (Denavit-Hartenberg 1955, as in Siciliano et al.): joint i's link transform is
+//! `A_i = Rz(θ_i)·Tz(d_i)·Tx(a_i)·Rx(α_i)`, row i holds `(a_i, α_i, d_i, θ_i)`.
+//! **Modified** (Craig): `A_i = Rx(α_{i-1})·Tx(a_{i-1})·Rz(θ_i)·Tz(d_i)`, and row i holds
+//! `(a_{i-1}, α_{i-1}, d_i, θ_i)` as Craig's tables print them.
+//!
+//! In both, the joint variable q (what a driver reports) enters as `θ_i = sign·q + theta` for a
+//! revolute joint and `d_i = sign·q + d` for a prismatic one: `theta` and `d` are the constant
+//! parts (the manufacturer's zero offset). `base_from_tool = base · A_1 ··· A_n · tool`.
+
+use std::path::Path;
+
+use nalgebra::{Rotation3, Translation3, Vector3};
+use serde::Deserialize;
+
+use crate::model::{Joint, JointKind, JointRange, ModelError, SerialChain};
+use crate::spatial::{pose_from_xyz_rpy, Pose};
+
+/// The DH convention of a table.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum DhConvention {
+    /// `A_i = Rz(θ_i)·Tz(d_i)·Tx(a_i)·Rx(α_i)`.
+    Standard,
+    /// `A_i = Rx(α_{i-1})·Tx(a_{i-1})·Rz(θ_i)·Tz(d_i)` (Craig).
+    Modified,
+}
+
+/// A pose in a file: translation (m) and roll-pitch-yaw (rad), `R = Rz(yaw)·Ry(pitch)·Rx(roll)`.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct XyzRpy {
+    /// Translation (m).
+    #[serde(default)]
+    pub xyz: [f64; 3],
+    /// Roll, pitch, yaw (rad).
+    #[serde(default)]
+    pub rpy: [f64; 3],
+}
+
+impl XyzRpy {
+    /// The pose.
+    pub fn pose(&self) -> Pose {
+        pose_from_xyz_rpy(self.xyz, self.rpy)
+    }
+}
+
+/// The kind of a DH joint.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum DhJointType {
+    /// The variable is θ.
+    #[default]
+    Revolute,
+    /// The variable is d.
+    Prismatic,
+}
+
+/// One row of a DH table, as written in the file.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct DhRow {
+    /// Joint name; default `joint<i>` (from 1).
+    pub name: Option<String>,
+    /// Revolute (default) or prismatic.
+    #[serde(default, rename = "type")]
+    pub kind: DhJointType,
+    /// Link length a (m).
+    pub a: f64,
+    /// Link twist α (rad).
+    pub alpha: f64,
+    /// Link offset d (m); the constant part of d for a prismatic joint.
+    pub d: f64,
+    /// Joint angle θ (rad); the constant part of θ for a revolute joint.
+    pub theta: f64,
+    /// Sign of q in the joint variable: 1 (default) or -1.
+    #[serde(default = "one")]
+    pub sign: f64,
+    /// Lower bound of q (rad or m); omitted: unbounded.
+    pub lower: Option<f64>,
+    /// Upper bound of q (rad or m); omitted: unbounded.
+    pub upper: Option<f64>,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// A DH table file.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct DhTable {
+    /// Model name.
+    pub name: String,
+    /// Standard or modified.
+    pub convention: DhConvention,
+    /// Optional notes (sources, frames); ignored by the loader.
+    pub notes: Option<String>,
+    /// Pose of DH frame 0 in the chain's base frame; default identity.
+    pub base: Option<XyzRpy>,
+    /// Pose of the tool frame in the last DH frame; default identity.
+    pub tool: Option<XyzRpy>,
+    /// The rows, base to tool.
+    pub joints: Vec<DhRow>,
+}
+
+impl DhTable {
+    /// Builds the chain. `origin` names the file in messages.
+    pub fn to_chain(&self, origin: &Path) -> Result<SerialChain, ModelError> {
+        let bad = |key: String, message: String| ModelError::Toml {
+            path: origin.to_path_buf(),
+            key,
+            message,
+        };
+        let mut joints = Vec::with_capacity(self.joints.len());
+        // The fixed transform accumulated since the last moved frame.
+        let mut pending = self.base.map(|b| b.pose()).unwrap_or_else(Pose::identity);
+        for (i, row) in self.joints.iter().enumerate() {
+            for (field, value) in [
+                ("a", row.a),
+                ("alpha", row.alpha),
+                ("d", row.d),
+                ("theta", row.theta),
+            ] {
+                if !value.is_finite() {
+                    return Err(bad(format!("joints[{i}].{field}"), "must be finite".into()));
+                }
+            }
+            if row.sign != 1.0 && row.sign != -1.0 {
+                return Err(bad(
+                    format!("joints[{i}].sign"),
+                    format!("must be 1 or -1, got {}", row.sign),
+                ));
+            }
+            let lower = row.lower.unwrap_or(f64::NEG_INFINITY);
+            let upper = row.upper.unwrap_or(f64::INFINITY);
+            if lower.is_nan() || upper.is_nan() || lower > upper {
+                return Err(bad(
+                    format!("joints[{i}].lower"),
+                    format!("range [{lower}, {upper}] is empty"),
+                ));
+            }
+            let (kind, offset) = match row.kind {
+                DhJointType::Revolute => (JointKind::Revolute, row.theta),
+                DhJointType::Prismatic => (JointKind::Prismatic, row.d),
+            };
+            let rz_fixed = Pose::from_parts(
+                Translation3::identity(),
+                Rotation3::from_axis_angle(&Vector3::z_axis(), row.theta),
+            );
+            let tz_fixed = Pose::translation(0.0, 0.0, row.d);
+            let tx_rx = Pose::from_parts(
+                Translation3::new(row.a, 0.0, 0.0),
+                Rotation3::from_axis_angle(&Vector3::x_axis(), row.alpha),
+            );
+            // pre: fixed part before the motion; post: fixed part after it.
+            let (pre, post) = match (self.convention, kind) {
+                (DhConvention::Standard, JointKind::Revolute) => {
+                    (Pose::identity(), tz_fixed * tx_rx)
+                }
+                (DhConvention::Standard, JointKind::Prismatic) => (rz_fixed, tx_rx),
+                (DhConvention::Modified, JointKind::Revolute) => (tx_rx_modified(row), tz_fixed),
+                (DhConvention::Modified, JointKind::Prismatic) => {
+                    (tx_rx_modified(row) * rz_fixed, Pose::identity())
+                }
+            };
+            joints.push(Joint {
+                name: row
+                    .name
+                    .clone()
+                    .unwrap_or_else(|| format!("joint{}", i + 1)),
+                kind,
+                previous_from_joint: pending * pre,
+                sign: row.sign,
+                offset,
+                range: JointRange { lower, upper },
+            });
+            pending = post;
+        }
+        let tool = self.tool.map(|t| t.pose()).unwrap_or_else(Pose::identity);
+        if joints.is_empty() {
+            return Err(bad(
+                "joints".into(),
+                "the table has no joint (a chain needs at least one movable joint)".into(),
+            ));
+        }
+        SerialChain::new(self.name.clone(), joints, pending * tool)
+    }
+}
+
+/// `Rx(α)·Tx(a)` of a modified-DH row (Craig: `Rx(α_{i-1})·Tx(a_{i-1})`).
+fn tx_rx_modified(row: &DhRow) -> Pose {
+    Pose::from_parts(
+        Translation3::identity(),
+        Rotation3::from_axis_angle(&Vector3::x_axis(), row.alpha),
+    ) * Pose::translation(row.a, 0.0, 0.0)
+}
+
+/// Parses a DH table from TOML text; `origin` names the file in messages, with the key path of a
+/// bad value (`joints[2].alpha`).
+pub fn parse_dh_toml(text: &str, origin: &Path) -> Result<SerialChain, ModelError> {
+    let table: DhTable = crate::files::from_toml_str(text).map_err(|e| ModelError::Toml {
+        path: origin.to_path_buf(),
+        key: e.key,
+        message: e.message,
+    })?;
+    table.to_chain(origin)
+}

@@ -1,0 +1,313 @@
+//! Conventions, written once.
+//!
+//! * **Units**: SI throughout: metres, radians, seconds. Names carry a unit suffix where it is not
+//!   obvious (`margin_rad`, `period_s`).
+//! * **Poses**: a [`Pose`] is a rigid transform named `parent_from_child` (Drake's `X_PC`): it maps
+//!   coordinates in the child frame to coordinates in the parent frame,
+//!   `p_parent = parent_from_child * p_child`. Composition reads left to right:
+//!   `world_from_tool = world_from_base * base_from_tool`.
+//! * **Twists and Jacobians**: a twist is `[v; ω]` (linear velocity first, then angular velocity), a
+//!   [`Twist`]. A geometric Jacobian has 6 rows in that order and one column per joint, in joint order;
+//!   its doc comment says the frame its rows are expressed in and the point whose velocity `v` is.
+//! * **Orientation error**: between a desired rotation `R_d` and an actual rotation `R`, both
+//!   expressed in the same frame F, the error is the rotation vector (axis × angle) of `R_d · Rᵀ`,
+//!   expressed in F ([`orientation_error`]). With `Ṙ = [ω]× R`, driving `ω = K·e` makes the error decay;
+//!   the log map used here is well conditioned near 0 and near π.
+//! * **Roll-pitch-yaw**: `R = Rz(yaw) · Ry(pitch) · Rx(roll)`, URDF's convention ([`rotation_from_rpy`]).
+//! * **Task components**: the six rows `[x, y, z, rx, ry, rz]` of a twist; a task that controls only
+//!   some of them names them by a [`Components`] mask. For planar arms (motion in the x-y plane of
+//!   their base) the components are `x, y, rz` (rz = yaw).
+//! * **Joints**: numbered from 1 in files and messages, as in the paper (`q_A2` = arm A, joint 2);
+//!   indices in code start at 0.
+
+use nalgebra::{IsometryMatrix3, Matrix3, Rotation3, Translation3, Vector3, Vector6};
+
+/// A rigid transform `parent_from_child` (rotation matrix and translation, metres).
+pub type Pose = IsometryMatrix3<f64>;
+
+/// A twist `[v; ω]`: linear velocity (m/s) of a point, then angular velocity (rad/s).
+pub type Twist = Vector6<f64>;
+
+/// The skew-symmetric matrix `S(v)` with `S(v)·u = v × u`.
+#[inline]
+pub fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
+    Matrix3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0)
+}
+
+/// `vee(M) = [m21 - m12, m02 - m20, m10 - m01] / 2`, the inverse of [`skew`] on the skew part of `M`.
+#[inline]
+fn vee_of_skew_part(m: &Matrix3<f64>) -> Vector3<f64> {
+    Vector3::new(
+        0.5 * (m[(2, 1)] - m[(1, 2)]),
+        0.5 * (m[(0, 2)] - m[(2, 0)]),
+        0.5 * (m[(1, 0)] - m[(0, 1)]),
+    )
+}
+
+/// The rotation vector (axis × angle, angle in `[0, π]`) of a rotation matrix: the log map of SO(3).
+///
+/// Accurate at every angle: near 0 by the skew part, near π from the symmetric part (where the skew
+/// part vanishes and gives no axis). The input should be a rotation matrix; a slightly
+/// non-orthogonal one (rounding) is tolerated. Never returns NaN for finite input.
+pub fn rotation_log(r: &Matrix3<f64>) -> Vector3<f64> {
+    let skew_part = vee_of_skew_part(r); // = sin(θ)·axis
+    let sin_angle = skew_part.norm();
+    let cos_angle = (0.5 * (r.trace() - 1.0)).clamp(-1.0, 1.0);
+    let angle = sin_angle.atan2(cos_angle);
+    if angle < 1e-6 {
+        // θ/sin θ = 1 + θ²/6 + ...
+        return skew_part * (1.0 + angle * angle / 6.0);
+    }
+    if cos_angle > -0.5 {
+        // Away from π the skew part is well conditioned.
+        return skew_part * (angle / sin_angle);
+    }
+    // Near π: (R + Rᵀ)/2 = cos θ·I + (1 − cos θ)·a·aᵀ. Take the best-conditioned column.
+    let sym = (r + r.transpose()) * 0.5;
+    let mut k = 0;
+    for i in 1..3 {
+        if sym[(i, i)] > sym[(k, k)] {
+            k = i;
+        }
+    }
+    let mut axis = Vector3::new(sym[(0, k)], sym[(1, k)], sym[(2, k)]);
+    axis[k] -= cos_angle;
+    // axis = (1 − cos θ)·a_k·a; normalise and fix the sign with the skew part (sin θ·a).
+    let norm = axis.norm();
+    if norm <= f64::MIN_POSITIVE || !norm.is_finite() {
+        return Vector3::zeros();
+    }
+    axis /= norm;
+    if axis.dot(&skew_part) < 0.0 {
+        axis = -axis;
+    }
+    axis * angle
+}
+
+/// The rotation matrix `exp([v]×)` of a rotation vector `v` (Rodrigues' formula).
+pub fn rotation_exp(v: &Vector3<f64>) -> Matrix3<f64> {
+    let angle = v.norm();
+    let k = skew(v);
+    if angle < 1e-8 {
+        return Matrix3::identity() + k + k * k * 0.5;
+    }
+    let a = angle.sin() / angle;
+    let b = (1.0 - angle.cos()) / (angle * angle);
+    Matrix3::identity() + k * a + k * k * b
+}
+
+/// The orientation error `log(R_d · Rᵀ)` between a desired and an actual rotation expressed in the
+/// same frame F; the result (rad) is expressed in F. Zero when they agree; its norm is the angle
+/// between them, in `[0, π]`.
+pub fn orientation_error(desired: &Rotation3<f64>, actual: &Rotation3<f64>) -> Vector3<f64> {
+    rotation_log(&(desired.matrix() * actual.matrix().transpose()))
+}
+
+/// `R = Rz(yaw) · Ry(pitch) · Rx(roll)` (URDF's fixed-axis roll-pitch-yaw), angles in rad.
+pub fn rotation_from_rpy(roll: f64, pitch: f64, yaw: f64) -> Rotation3<f64> {
+    Rotation3::from_euler_angles(roll, pitch, yaw)
+}
+
+/// A pose from a translation (m) and roll-pitch-yaw angles (rad), as URDF's `<origin xyz rpy>`.
+pub fn pose_from_xyz_rpy(xyz: [f64; 3], rpy: [f64; 3]) -> Pose {
+    Pose::from_parts(
+        Translation3::new(xyz[0], xyz[1], xyz[2]),
+        rotation_from_rpy(rpy[0], rpy[1], rpy[2]),
+    )
+}
+
+/// A rotation that maps the z axis onto the unit vector `axis`: `R · e_z = axis`.
+///
+/// Used to give every joint the local z axis as its motion axis, so that forward kinematics needs
+/// only one sine/cosine and no Rodrigues formula per joint.
+pub fn rotation_z_to(axis: &Vector3<f64>) -> Rotation3<f64> {
+    let z = Vector3::z();
+    let a = axis.normalize();
+    let c = z.dot(&a);
+    if c > 1.0 - 1e-15 {
+        return Rotation3::identity();
+    }
+    if c < -1.0 + 1e-15 {
+        return Rotation3::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI);
+    }
+    let cross = z.cross(&a);
+    let angle = cross.norm().atan2(c);
+    Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(cross), angle)
+}
+
+/// One of the six components of a twist, in the order `[x, y, z, rx, ry, rz]`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Component {
+    /// Linear velocity along x (m/s).
+    X = 0,
+    /// Linear velocity along y (m/s).
+    Y = 1,
+    /// Linear velocity along z (m/s).
+    Z = 2,
+    /// Angular velocity about x (rad/s).
+    Rx = 3,
+    /// Angular velocity about y (rad/s).
+    Ry = 4,
+    /// Angular velocity about z (rad/s), the yaw rate of a planar arm.
+    Rz = 5,
+}
+
+impl Component {
+    /// All six, in twist order.
+    pub const ALL: [Component; 6] = [
+        Component::X,
+        Component::Y,
+        Component::Z,
+        Component::Rx,
+        Component::Ry,
+        Component::Rz,
+    ];
+
+    /// The name used in files: `x`, `y`, `z`, `rx`, `ry`, `rz`.
+    pub fn name(self) -> &'static str {
+        ["x", "y", "z", "rx", "ry", "rz"][self as usize]
+    }
+
+    /// Parses a name as written by [`Component::name`]; `yaw` is accepted for `rz`.
+    pub fn parse(name: &str) -> Option<Component> {
+        match name {
+            "x" => Some(Component::X),
+            "y" => Some(Component::Y),
+            "z" => Some(Component::Z),
+            "rx" => Some(Component::Rx),
+            "ry" => Some(Component::Ry),
+            "rz" | "yaw" => Some(Component::Rz),
+            _ => None,
+        }
+    }
+}
+
+/// A set of twist components that a task controls (a row selection of a 6-row Jacobian).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Components(u8);
+
+impl Components {
+    /// All six components: a full pose task.
+    pub const ALL: Components = Components(0b11_1111);
+    /// No component: an empty task.
+    pub const NONE: Components = Components(0);
+    /// The three linear components.
+    pub const POSITION: Components = Components(0b00_0111);
+    /// `x, y, rz`: the pose of a planar arm in its plane.
+    pub const PLANAR: Components = Components(0b10_0011);
+    /// `x, y`: the position of a planar arm's tool.
+    pub const PLANAR_POSITION: Components = Components(0b00_0011);
+
+    /// The set of the given components.
+    pub fn from_list(list: &[Component]) -> Components {
+        Components(list.iter().fold(0u8, |m, c| m | (1 << *c as u8)))
+    }
+
+    /// Whether row `row` (0..6, twist order) is selected.
+    #[inline]
+    pub fn contains_row(self, row: usize) -> bool {
+        row < 6 && self.0 & (1 << row) != 0
+    }
+
+    /// The number of selected rows (the task dimension r).
+    #[inline]
+    pub fn count(self) -> usize {
+        self.0.count_ones() as usize
+    }
+
+    /// The selected components, in twist order.
+    pub fn iter(self) -> impl Iterator<Item = Component> {
+        Component::ALL
+            .into_iter()
+            .filter(move |c| self.contains_row(*c as usize))
+    }
+
+    /// Whether any angular component is selected.
+    pub fn has_angular(self) -> bool {
+        self.0 & 0b11_1000 != 0
+    }
+}
+
+impl std::fmt::Display for Components {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let names: Vec<&str> = self.iter().map(Component::name).collect();
+        write!(f, "[{}]", names.join(", "))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    #[test]
+    fn log_inverts_exp_at_all_angles() {
+        let axes = [
+            Vector3::new(1.0, 0.0, 0.0),
+            Vector3::new(0.3, -0.5, 0.81).normalize(),
+            Vector3::new(-0.7, 0.1, -0.2).normalize(),
+        ];
+        for axis in axes {
+            for angle in [0.0, 1e-9, 1e-4, 0.3, 1.5, 2.5, 3.0, PI - 1e-6, PI - 1e-9] {
+                let v = axis * angle;
+                let back = rotation_log(&rotation_exp(&v));
+                assert!((back - v).norm() < 1e-8, "angle {angle}: {back:?} vs {v:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn log_at_exactly_pi_gives_the_axis_up_to_sign() {
+        let axis = Vector3::new(0.0, 0.6, 0.8);
+        let r = rotation_exp(&(axis * PI));
+        let v = rotation_log(&r);
+        assert!((v.norm() - PI).abs() < 1e-9);
+        assert!((v.normalize().dot(&axis)).abs() > 1.0 - 1e-9);
+    }
+
+    #[test]
+    fn orientation_error_drives_towards_desired() {
+        let desired = Rotation3::from_euler_angles(0.1, 0.2, 0.3);
+        let actual = Rotation3::from_euler_angles(0.0, 0.25, 0.2);
+        let e = orientation_error(&desired, &actual);
+        // Rotating the actual by exp(e) (left, frame F) gives the desired.
+        let corrected = rotation_exp(&e) * actual.matrix();
+        assert!((corrected - desired.matrix()).norm() < 1e-12);
+    }
+
+    #[test]
+    fn rpy_is_z_then_y_then_x_fixed_axes() {
+        let (r, p, y) = (0.3, -0.4, 1.1);
+        let expect = Rotation3::from_axis_angle(&Vector3::z_axis(), y)
+            * Rotation3::from_axis_angle(&Vector3::y_axis(), p)
+            * Rotation3::from_axis_angle(&Vector3::x_axis(), r);
+        assert!((rotation_from_rpy(r, p, y).matrix() - expect.matrix()).norm() < 1e-14);
+    }
+
+    #[test]
+    fn rotation_z_to_maps_z_onto_axis() {
+        for axis in [
+            Vector3::z(),
+            -Vector3::z(),
+            Vector3::x(),
+            -Vector3::y(),
+            Vector3::new(0.2, -0.3, 0.9),
+        ] {
+            let r = rotation_z_to(&axis);
+            assert!((r * Vector3::z() - axis.normalize()).norm() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn components_masks() {
+        assert_eq!(Components::PLANAR.count(), 3);
+        assert!(Components::PLANAR.contains_row(5));
+        assert!(!Components::PLANAR.contains_row(2));
+        assert_eq!(
+            Components::from_list(&[Component::X, Component::Y, Component::Rz]),
+            Components::PLANAR
+        );
+        assert_eq!(Components::PLANAR.to_string(), "[x, y, rz]");
+        assert_eq!(Component::parse("yaw"), Some(Component::Rz));
+    }
+}
