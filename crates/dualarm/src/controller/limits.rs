@@ -1,0 +1,241 @@
+//! Joint-limit repulsion, eq. (13)-(15) of the paper.
+//!
+//! For joint i with limits `q_L = [q_Lmin, q_Lmax]` and activation thresholds
+//! `q_T = [q_Tmin, q_Tmax]` (`q_Lmin < q_Tmin < q_Tmax < q_Lmax`):
+//!
+//! * the smooth bands `β = [q_Tmin − q_Lmin, q_Lmax − q_Tmax]`;
+//! * the distances to the limits `α = [q − q_Lmin, q_Lmax − q]`;
+//! * the joint is *critical* when `α_min < β_min` or `α_max < β_max` (it crossed a threshold);
+//! * the target is the threshold nearest to q: `q_Tmin` when `α_min < α_max`, else `q_Tmax`
+//!   (paper note 8);
+//! * the repulsive velocity is `q̇⁺ = h·w(α)·(q_T − q)` (eq. 13-14), with the activation of eq. (15)
+//!   evaluated on the nearer side:
+//!
+//!   `w(α) = 1` for `α ≤ 0`, `w(α) = ½·[1 − tanh(1/(1 − α/β) − β/α)]` for `0 < α < β`, `w = 0` for
+//!   `α ≥ β`.
+//!
+//!   It rises monotonically from 0 at α = β to 1 at α = 0, `w(β/2) = ½`, and every derivative
+//!   vanishes at both ends of the band (it is C∞). The ends are tested before the formula is
+//!   evaluated, so it never divides by zero; inside the band the tanh argument is finite and tanh
+//!   saturates without overflow.
+//!
+//! The binary activation of earlier methods (`w = 1` when critical, else 0) is offered for
+//! comparison runs. With the factor `(q_T − q)` of eq. (13) a binary `w` still gives a *continuous*
+//! velocity (the term is zero at the threshold) but a *jump in acceleration* when the threshold is
+//! crossed (paper note 13).
+
+/// The activation function w(α).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Activation {
+    /// Eq. (15): the tanh transition, C∞ at both ends of the band.
+    #[default]
+    Smooth,
+    /// 1 inside the band or beyond the limit, 0 outside: the earlier methods' switch.
+    Binary,
+}
+
+impl Activation {
+    /// `w(α)` for a distance `alpha` to a limit and a band `beta > 0` (both in rad or m).
+    #[inline]
+    pub fn weight(self, alpha: f64, beta: f64) -> f64 {
+        match self {
+            Activation::Smooth => smooth_activation(alpha, beta),
+            Activation::Binary => {
+                if alpha < beta {
+                    1.0
+                } else {
+                    0.0
+                }
+            }
+        }
+    }
+}
+
+/// Eq. (15): `½·[1 − tanh(1/(1 − α/β) − β/α)]` inside `0 < α < β`; 1 at and beyond the limit, 0 at
+/// and beyond the threshold.
+#[inline]
+pub fn smooth_activation(alpha: f64, beta: f64) -> f64 {
+    if alpha <= 0.0 {
+        return 1.0;
+    }
+    if alpha >= beta {
+        return 0.0;
+    }
+    let x = alpha / beta;
+    let argument = 1.0 / (1.0 - x) - 1.0 / x;
+    0.5 * (1.0 - argument.tanh())
+}
+
+/// The limits of one joint (Table 1/4 of the paper), in the joint's variable (rad or m).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointLimit {
+    /// `q_Lmin`: the lower limit.
+    pub lower: f64,
+    /// `q_Lmax`: the upper limit.
+    pub upper: f64,
+    /// `q_Tmin`: the lower activation threshold (`> lower`).
+    pub lower_threshold: f64,
+    /// `q_Tmax`: the upper activation threshold (`< upper`).
+    pub upper_threshold: f64,
+    /// `h`: the repulsion gain (1/s).
+    pub gain: f64,
+}
+
+/// What the repulsion of one joint is at one configuration.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Repulsion {
+    /// w ∈ [0, 1].
+    pub weight: f64,
+    /// The nearest threshold q_T.
+    pub target: f64,
+    /// `q̇⁺ = h·w·(q_T − q)` (rad/s or m/s).
+    pub velocity: f64,
+    /// Whether the joint is critical (it crossed its threshold, or its limit).
+    pub critical: bool,
+    /// The signed distance to the nearer limit, `min(α_min, α_max)` (negative beyond it).
+    pub margin: f64,
+}
+
+impl JointLimit {
+    /// Builds a limit with the same band `beta` on both sides (`q_T = q_L ± β`), as Tables 1 and 4.
+    pub fn symmetric_band(lower: f64, upper: f64, beta: f64, gain: f64) -> JointLimit {
+        JointLimit {
+            lower,
+            upper,
+            lower_threshold: lower + beta,
+            upper_threshold: upper - beta,
+            gain,
+        }
+    }
+
+    /// The bands `[β_min, β_max]`.
+    pub fn bands(&self) -> [f64; 2] {
+        [
+            self.lower_threshold - self.lower,
+            self.upper - self.upper_threshold,
+        ]
+    }
+
+    /// Checks `lower < lower_threshold < upper_threshold < upper` (β > 0 on both sides), all finite,
+    /// and `gain ≥ 0`; the message names the violated relation.
+    pub fn validate(&self) -> Result<(), String> {
+        let values = [
+            ("lower", self.lower),
+            ("upper", self.upper),
+            ("lower_threshold", self.lower_threshold),
+            ("upper_threshold", self.upper_threshold),
+            ("gain", self.gain),
+        ];
+        for (name, v) in values {
+            if !v.is_finite() {
+                return Err(format!("{name} must be finite, got {v}"));
+            }
+        }
+        if self.lower_threshold <= self.lower {
+            return Err(format!(
+                "lower_threshold ({}) must be above lower ({}): the band β = q_Tmin − q_Lmin must be > 0",
+                self.lower_threshold, self.lower
+            ));
+        }
+        if self.upper_threshold >= self.upper {
+            return Err(format!(
+                "upper_threshold ({}) must be below upper ({}): the band β = q_Lmax − q_Tmax must be > 0",
+                self.upper_threshold, self.upper
+            ));
+        }
+        if self.lower_threshold >= self.upper_threshold {
+            return Err(format!(
+                "lower_threshold ({}) must be below upper_threshold ({})",
+                self.lower_threshold, self.upper_threshold
+            ));
+        }
+        if self.gain < 0.0 {
+            return Err(format!("gain must be >= 0, got {}", self.gain));
+        }
+        Ok(())
+    }
+
+    /// The repulsion at joint position `q` (eq. 13-15).
+    #[inline]
+    pub fn repulsion(&self, q: f64, activation: Activation) -> Repulsion {
+        let alpha_min = q - self.lower;
+        let alpha_max = self.upper - q;
+        let [beta_min, beta_max] = self.bands();
+        let (alpha, beta, target) = if alpha_min < alpha_max {
+            (alpha_min, beta_min, self.lower_threshold)
+        } else {
+            (alpha_max, beta_max, self.upper_threshold)
+        };
+        let weight = activation.weight(alpha, beta);
+        Repulsion {
+            weight,
+            target,
+            velocity: self.gain * weight * (target - q),
+            critical: alpha < beta,
+            margin: alpha_min.min(alpha_max),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_note_values() {
+        // ../shared/reference/paper-notes.md, note 1, for β = 0.2.
+        assert!((smooth_activation(0.05, 0.2) - 0.995195).abs() < 1e-6);
+        assert!((smooth_activation(0.1, 0.2) - 0.5).abs() < 1e-15);
+        assert!((smooth_activation(0.15, 0.2) - 0.004805).abs() < 1e-6);
+    }
+
+    #[test]
+    fn ends_of_the_band_are_exact_and_finite() {
+        let beta = 0.05;
+        assert_eq!(smooth_activation(0.0, beta), 1.0);
+        assert_eq!(smooth_activation(-1.0, beta), 1.0);
+        assert_eq!(smooth_activation(beta, beta), 0.0);
+        assert_eq!(smooth_activation(1.0, beta), 0.0);
+        for alpha in [
+            f64::MIN_POSITIVE,
+            1e-300,
+            1e-20,
+            beta * (1.0 - 1e-16),
+            beta - 1e-17,
+        ] {
+            let w = smooth_activation(alpha, beta);
+            assert!(w.is_finite() && (0.0..=1.0).contains(&w), "{alpha}: {w}");
+        }
+    }
+
+    #[test]
+    fn nearest_threshold_is_the_target() {
+        let limit = JointLimit::symmetric_band(-1.7, 3.14, 0.2, 20.0);
+        let low = limit.repulsion(-1.6, Activation::Smooth);
+        assert_eq!(low.target, -1.5);
+        assert!(low.critical && low.velocity > 0.0);
+        let high = limit.repulsion(3.0, Activation::Smooth);
+        assert_eq!(high.target, 2.94);
+        assert!(high.critical && high.velocity < 0.0);
+        let free = limit.repulsion(0.5, Activation::Smooth);
+        assert!(!free.critical);
+        assert_eq!(free.velocity, 0.0);
+    }
+
+    #[test]
+    fn binary_velocity_is_continuous_at_the_threshold() {
+        let limit = JointLimit::symmetric_band(0.1, 0.59, 0.05, 20.0);
+        let just_inside = limit.repulsion(0.15 - 1e-9, Activation::Binary);
+        assert!(just_inside.weight == 1.0 && just_inside.velocity.abs() < 1e-7);
+    }
+
+    #[test]
+    fn validation_names_the_relation() {
+        let mut limit = JointLimit::symmetric_band(0.1, 0.88, 0.05, 20.0);
+        assert!(limit.validate().is_ok());
+        limit.lower_threshold = 0.1;
+        assert!(limit.validate().unwrap_err().contains("lower_threshold"));
+        let limit = JointLimit::symmetric_band(0.1, 0.88, 0.05, -1.0);
+        assert!(limit.validate().unwrap_err().contains("gain"));
+    }
+}
