@@ -1,0 +1,96 @@
+//! Two-arm fixtures for the controller tests: the paper's experiment pair (Jaco = A, LWR 4+ = B)
+//! and the planar pair of the simulation study.
+
+#![allow(dead_code)] // each test crate uses a different part
+
+use std::path::PathBuf;
+
+use dualarm::kinematics::{Arm, DualArm, DualArmData};
+use dualarm::model::{load_model, ChainSelection, SerialChain};
+use dualarm::spatial::pose_from_xyz_rpy;
+
+fn model(file: &str) -> SerialChain {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../models")
+        .join(file);
+    load_model(&path, &ChainSelection::default()).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Jaco (A) at the world origin, LWR 4+ (B) 1.48 m away facing it (`initial_config.json`).
+pub fn experiment() -> DualArm {
+    DualArm {
+        a: Arm {
+            model: model("jaco2_j2n6s300.toml"),
+            world_from_base: pose_from_xyz_rpy([0.0; 3], [0.0; 3]),
+        },
+        b: Arm {
+            model: model("lwr4plus.toml"),
+            world_from_base: pose_from_xyz_rpy([1.48, 0.0, 0.0], [0.0, 0.0, std::f64::consts::PI]),
+        },
+    }
+}
+
+/// The experiment's start (`initial_config.json`): Kinova angles and KUKA axis angles.
+pub const EXPERIMENT_Q_A: [f64; 6] = [
+    -2.8633011557601664,
+    3.429251707409591,
+    0.419204838340003,
+    1.4803195094370398,
+    1.825010501789777,
+    -2.0283245640555823,
+];
+/// See [`EXPERIMENT_Q_A`].
+pub const EXPERIMENT_Q_B: [f64; 7] = [
+    0.49,
+    -0.9737895310008101,
+    -0.558721346456354,
+    1.109661427341915,
+    -0.11466194384588074,
+    0.4614134553004669,
+    0.557219083464362,
+];
+
+/// Two planar 3R arms, B's base 3 m along x from A's, B rotated by π so that the arms face each
+/// other.
+pub fn planar() -> DualArm {
+    DualArm {
+        a: Arm {
+            model: model("planar3r.toml"),
+            world_from_base: pose_from_xyz_rpy([0.0; 3], [0.0; 3]),
+        },
+        b: Arm {
+            model: model("planar3r.toml"),
+            world_from_base: pose_from_xyz_rpy([3.0, 0.0, 0.0], [0.0, 0.0, std::f64::consts::PI]),
+        },
+    }
+}
+
+/// A deterministic stream of numbers in [0, 1).
+pub struct Lcg(pub u64);
+
+impl Lcg {
+    pub fn next(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// In [lo, hi).
+    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next()
+    }
+}
+
+/// `q` plus a uniform perturbation of ±`spread` per joint.
+pub fn perturb(q: &[f64], spread: f64, rng: &mut Lcg) -> Vec<f64> {
+    q.iter().map(|v| v + rng.range(-spread, spread)).collect()
+}
+
+/// The kinematics of `arms` at (`q_a`, `q_b`).
+pub fn kinematics(arms: &DualArm, q_a: &[f64], q_b: &[f64]) -> DualArmData {
+    let mut data = DualArmData::new(arms);
+    data.update(arms, q_a, q_b).unwrap();
+    data
+}
