@@ -40,7 +40,8 @@ fn non_finite_joint_positions_give_zero_and_say_so() {
 #[test]
 fn non_finite_references_give_zero_and_say_so() {
     let (mut c, reference) = controller();
-    let cases: Vec<Box<dyn Fn(&mut Reference)>> = vec![
+    type Spoil = Box<dyn Fn(&mut Reference)>;
+    let cases: Vec<Spoil> = vec![
         Box::new(|r| r.a_tool_from_b_tool.translation.vector.x = f64::NAN),
         Box::new(|r| r.world_from_a_tool.translation.vector.z = f64::INFINITY),
         Box::new(|r| r.relative_twist_in_a_tool[4] = f64::NAN),

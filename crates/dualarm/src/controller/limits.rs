@@ -209,6 +209,7 @@ mod tests {
     }
 
     #[test]
+    #[allow(clippy::approx_constant)] // 3.14 is Table 1's limit, not π
     fn nearest_threshold_is_the_target() {
         let limit = JointLimit::symmetric_band(-1.7, 3.14, 0.2, 20.0);
         let low = limit.repulsion(-1.6, Activation::Smooth);

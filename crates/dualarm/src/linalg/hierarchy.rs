@@ -25,6 +25,9 @@
 //! met in the damped least-squares sense near singularities. Projectors are never formed: each is
 //! applied to vectors through its level's Gram matrix.
 
+// Index loops mirror the matrix formulas (rows, columns, pivots) and are kept as written.
+#![allow(clippy::needless_range_loop)]
+
 use nalgebra::{Matrix6xX, Vector6};
 
 use crate::linalg::inverse::{multiply, InverseMethod, InverseReport, RowInverse};
@@ -153,12 +156,21 @@ impl Hierarchy {
             self.reports[i].inverse = report;
         }
         // Innermost first: t = u_∞; t ← J_i⁺v_i + u_i + P_i·t.
-        match bottom {
-            Some(b) => out.copy_from_slice(b),
-            None => out.fill(0.0),
-        }
+        let mut zero = match bottom {
+            Some(b) => {
+                out.copy_from_slice(b);
+                false
+            }
+            None => {
+                out.fill(0.0);
+                true
+            }
+        };
         for (i, level) in levels.iter().enumerate().rev() {
-            self.inverses[i].project(&self.jacobians[i], out);
+            if !zero {
+                self.inverses[i].project(&self.jacobians[i], out);
+            }
+            zero = false;
             self.inverses[i].add_pinv(&self.jacobians[i], level.desired, out);
             if let Some(u) = level.joint_velocity {
                 for (o, ui) in out.iter_mut().zip(u) {

@@ -7,10 +7,17 @@
 //! * `J⁺y = Jᵀ·G⁺·y` (exact) or `Jᵀ·(G + λ²I)⁻¹·y` (damped);
 //! * the matching null-space projector is applied as `P·x = x − J⁺(J·x)` and never formed.
 //!
-//! The **exact** inverse takes the symmetric eigen-decomposition `G = V·diag(σᵢ²)·Vᵀ` and drops the
-//! directions with `σᵢ ≤ max(rtol·σ_max, atol)`: the Moore-Penrose pseudo-inverse of J with that rank
-//! tolerance. Working on `G` squares the condition number, so singular values below about
-//! `1e-8·σ_max` cannot be told from zero: the default relative tolerance is `1e-6`, far above that.
+//! The **exact** inverse factorises `G` by Cholesky with diagonal (complete) pivoting, stopped at
+//! the first pivot below `tol² = (rtol·σ̂_max)²` (σ̂_max: the largest row norm of J, within √r of
+//! σ_max): `Πᵀ·G·Π = L·Lᵀ`, L of full column rank k, the numerical rank. Then
+//! `G⁺ = Π·L·(LᵀL)⁻²·Lᵀ·Πᵀ` and `J⁺ = Jᵀ·G⁺` is the Moore-Penrose pseudo-inverse of J with the
+//! directions below the tolerance dropped. For positive semi-definite matrices of this size
+//! pivoted Cholesky reveals the rank as reliably as an SVD (Higham, *Accuracy and Stability of
+//! Numerical Algorithms*, ch. 10) at the cost of a plain Cholesky. Working on `G` squares the
+//! condition number, so singular values below about `1e-8·σ_max` cannot be told from zero: the
+//! default relative tolerance is `1e-6`, far above that. The smallest singular value reported is
+//! the inverse-iteration estimate at full rank, and the square root of the first dropped pivot
+//! otherwise.
 //!
 //! The **damped** (singularity-robust) inverse follows Nakamura-Hanafusa and Chiaverini: no damping
 //! while the smallest singular value σ_min stays above a threshold ε, and
@@ -19,7 +26,10 @@
 //! warm-started from the previous step's direction; it converges fastest exactly where damping
 //! matters (σ_min ≪ the next singular value).
 
-use nalgebra::{Matrix6, Matrix6xX, SymmetricEigen, Vector6};
+// Index loops mirror the matrix formulas (rows, columns, pivots) and are kept as written.
+#![allow(clippy::needless_range_loop)]
+
+use nalgebra::{Matrix6, Matrix6xX, Vector6};
 
 use crate::spatial::Components;
 
@@ -97,20 +107,35 @@ pub struct InverseReport {
 }
 
 /// A factorised task Jacobian: applies `J⁺` and `I − J⁺J` to vectors. Buffers are inline (no heap).
+///
+/// Internally the selected rows are compressed to `0..r`, so that the small factorisations run
+/// without branches on the mask.
 #[derive(Clone, Debug)]
 pub struct RowInverse {
     method: InverseMethod,
     rows: Components,
-    /// Exact: eigenvectors of G. Damped: the Cholesky factor L of `G + λ²I` (lower triangle).
-    factor: Matrix6<f64>,
-    /// Exact: `1/σᵢ²` or 0 per eigenvector.
-    inverse_eigenvalues: Vector6<f64>,
-    /// Damped: warm start of the inverse iteration for σ_min.
-    smallest_direction: Vector6<f64>,
+    /// The selected rows, compressed: `index[0..r]`.
+    index: [usize; 6],
+    r: usize,
+    /// Lower-triangular (trapezoidal, r×k) Cholesky factor of the permuted `G` (exact) or of
+    /// `G + λ²I` (damped), in compressed, permuted coordinates.
+    l: [[f64; 6]; 6],
+    inverse_diagonal: [f64; 6],
+    /// Pivot order: position p holds compressed row `permutation[p]` (identity when damped).
+    permutation: [usize; 6],
+    /// Columns of `l`: the numerical rank (exact) or r (damped).
+    k: usize,
+    /// Exact and rank-deficient: Cholesky factor of `LᵀL` (k×k).
+    m: [[f64; 6]; 6],
+    m_inverse_diagonal: [f64; 6],
+    /// Warm start of the inverse iteration for σ_min (compressed, permuted coordinates).
+    smallest_direction: [f64; 6],
     report: InverseReport,
     /// Whether the factorisation succeeded (false: `J⁺ = 0`).
     valid: bool,
 }
+
+type Square = [[f64; 6]; 6];
 
 impl RowInverse {
     /// An inverse using `method`; call [`RowInverse::factor`] before applying it.
@@ -118,9 +143,15 @@ impl RowInverse {
         RowInverse {
             method,
             rows: Components::NONE,
-            factor: Matrix6::identity(),
-            inverse_eigenvalues: Vector6::zeros(),
-            smallest_direction: Vector6::repeat(1.0 / 6f64.sqrt()),
+            index: [0; 6],
+            r: 0,
+            l: [[0.0; 6]; 6],
+            inverse_diagonal: [0.0; 6],
+            permutation: [0, 1, 2, 3, 4, 5],
+            k: 0,
+            m: [[0.0; 6]; 6],
+            m_inverse_diagonal: [0.0; 6],
+            smallest_direction: [1.0; 6],
             report: InverseReport::default(),
             valid: false,
         }
@@ -139,197 +170,257 @@ impl RowInverse {
     /// Factorises the rows `rows` of the 6×n matrix `j` (the other rows are ignored). Never
     /// allocates.
     pub fn factor(&mut self, j: &Matrix6xX<f64>, rows: Components) -> InverseReport {
+        if rows != self.rows {
+            self.smallest_direction = [1.0; 6];
+        }
         self.rows = rows;
-        let mut gram = Matrix6::<f64>::zeros();
-        for c in 0..j.ncols() {
-            let col = j.column(c);
-            for r in 0..6 {
-                if !rows.contains_row(r) {
-                    continue;
-                }
-                let a = col[r];
-                if a == 0.0 {
-                    continue;
-                }
-                for k in r..6 {
-                    if rows.contains_row(k) {
-                        gram[(r, k)] += a * col[k];
-                    }
-                }
+        let mut r = 0;
+        for row in 0..6 {
+            if rows.contains_row(row) {
+                self.index[r] = row;
+                r += 1;
             }
         }
-        for r in 0..6 {
-            for k in 0..r {
-                gram[(r, k)] = gram[(k, r)];
-            }
-        }
-        let count = rows.count() as u8;
+        self.r = r;
         self.report = InverseReport {
-            rows: count,
+            rows: r as u8,
             ..InverseReport::default()
         };
         self.valid = false;
-        if count == 0 {
+        if r == 0 {
             return self.report;
         }
-        if !gram.iter().all(|v| v.is_finite()) {
+        // G = J·Jᵀ of the full columns (fixed 6×6: unrolled and vectorised), then compressed to the
+        // selected rows.
+        let mut full = Matrix6::<f64>::zeros();
+        for c in 0..j.ncols() {
+            let v: Vector6<f64> = j.fixed_view::<6, 1>(0, c).into_owned();
+            if v != Vector6::zeros() {
+                full.syger(1.0, &v, &v, 1.0);
+            }
+        }
+        let mut gram: Square = [[0.0; 6]; 6];
+        let mut finite = true;
+        for a in 0..r {
+            for b in 0..=a {
+                let g = full[(
+                    self.index[a].max(self.index[b]),
+                    self.index[a].min(self.index[b]),
+                )];
+                finite &= g.is_finite();
+                gram[a][b] = g;
+                gram[b][a] = g;
+            }
+        }
+        if !finite {
             return self.report;
         }
         match self.method {
             InverseMethod::Exact { relative_tolerance } => {
-                self.factor_exact(gram, relative_tolerance)
+                self.factor_exact(&gram, relative_tolerance)
             }
             InverseMethod::Damped {
                 threshold,
                 max_damping,
-            } => self.factor_damped(gram, threshold, max_damping),
+            } => self.factor_damped(&gram, threshold, max_damping),
         }
         self.report
     }
 
-    fn factor_exact(&mut self, mut gram: Matrix6<f64>, relative_tolerance: f64) {
-        // Unselected rows get eigenvalue −1: exactly decoupled, and below every real eigenvalue (≥ 0).
-        for r in 0..6 {
-            if !self.rows.contains_row(r) {
-                gram[(r, r)] = -1.0;
+    /// Cholesky with diagonal pivoting, stopped at the first pivot below the rank tolerance: a
+    /// rank-revealing factorisation `Πᵀ·G·Π = L·Lᵀ` with L of full column rank k.
+    fn factor_exact(&mut self, gram: &Square, relative_tolerance: f64) {
+        let r = self.r;
+        let mut a = *gram;
+        let largest_diagonal = (0..r).fold(0.0f64, |m, i| m.max(a[i][i]));
+        // σ_max is estimated by the largest row norm of J (within a factor √r of it).
+        let tolerance = (relative_tolerance * largest_diagonal.sqrt()).max(1e-12);
+        let tolerance_sq = tolerance * tolerance;
+        for p in 0..r {
+            self.permutation[p] = p;
+        }
+        self.l = [[0.0; 6]; 6];
+        let mut k = r;
+        let mut residual_pivot = 0.0;
+        for jj in 0..r {
+            let mut p = jj;
+            for i in jj + 1..r {
+                if a[i][i] > a[p][p] {
+                    p = i;
+                }
+            }
+            if a[p][p] <= tolerance_sq {
+                k = jj;
+                residual_pivot = a[p][p].max(0.0);
+                break;
+            }
+            if p != jj {
+                a.swap(p, jj);
+                for row in a.iter_mut() {
+                    row.swap(p, jj);
+                }
+                self.l.swap(p, jj);
+                self.permutation.swap(p, jj);
+            }
+            let d = a[jj][jj].sqrt();
+            self.l[jj][jj] = d;
+            self.inverse_diagonal[jj] = 1.0 / d;
+            for i in jj + 1..r {
+                self.l[i][jj] = a[i][jj] / d;
+            }
+            for i in jj + 1..r {
+                for m in jj + 1..=i {
+                    a[i][m] -= self.l[i][jj] * self.l[m][jj];
+                    a[m][i] = a[i][m];
+                }
             }
         }
-        let Some(eig) = SymmetricEigen::try_new(gram, 1e-15, 200) else {
-            return;
-        };
-        let mut largest = 0.0f64;
-        let mut smallest = f64::INFINITY;
-        for &l in eig.eigenvalues.iter() {
-            if l > -0.5 {
-                let s = l.max(0.0).sqrt();
-                largest = largest.max(s);
-                smallest = smallest.min(s);
+        self.k = k;
+        if k < r {
+            // M = LᵀL (k×k), for (LLᵀ)⁺ = L·M⁻²·Lᵀ.
+            let mut m: Square = [[0.0; 6]; 6];
+            for a_ in 0..k {
+                for b in a_..k {
+                    let mut s = 0.0;
+                    for i in 0..r {
+                        s += self.l[i][a_] * self.l[i][b];
+                    }
+                    m[a_][b] = s;
+                    m[b][a_] = s;
+                }
             }
-        }
-        let tolerance = (relative_tolerance * largest).max(1e-12);
-        let mut rank = 0u8;
-        for i in 0..6 {
-            let l = eig.eigenvalues[i];
-            if l > -0.5 && l.max(0.0).sqrt() > tolerance {
-                self.inverse_eigenvalues[i] = 1.0 / l;
-                rank += 1;
-            } else {
-                self.inverse_eigenvalues[i] = 0.0;
+            if !cholesky(&m, k, 0.0, &mut self.m, &mut self.m_inverse_diagonal) {
+                return;
             }
+            self.report.smallest_singular_value = residual_pivot.sqrt();
+        } else {
+            let refine_below = 1e-6 * largest_diagonal;
+            self.report.smallest_singular_value =
+                self.smallest_eigenvalue(gram, refine_below).sqrt();
         }
-        self.factor = eig.eigenvectors;
-        self.report.rank = rank;
-        self.report.smallest_singular_value = if smallest.is_finite() { smallest } else { 0.0 };
+        self.report.rank = k as u8;
         self.valid = true;
     }
 
-    fn factor_damped(&mut self, gram: Matrix6<f64>, threshold: f64, max_damping: f64) {
-        let trace = gram.trace();
+    fn factor_damped(&mut self, gram: &Square, threshold: f64, max_damping: f64) {
+        let r = self.r;
+        for p in 0..r {
+            self.permutation[p] = p;
+        }
+        self.k = r;
+        let trace: f64 = (0..r).map(|i| gram[i][i]).sum();
         // A tiny regularisation keeps the factor defined at exact singularities.
         let regularisation = 1e-14 * trace.max(1e-300);
-        let Some(l) = self.cholesky(&gram, regularisation) else {
+        if !cholesky(
+            gram,
+            r,
+            regularisation,
+            &mut self.l,
+            &mut self.inverse_diagonal,
+        ) {
             return;
-        };
-        // Inverse iteration for the smallest eigenvalue of G.
-        let mut x = self.smallest_direction;
-        self.mask(&mut x);
-        if x.norm() < 1e-6 {
-            x = Vector6::repeat(1.0);
-            self.mask(&mut x);
         }
-        x.normalize_mut();
-        for _ in 0..4 {
-            cholesky_solve(&l, self.rows, &mut x);
-            let norm = x.norm();
-            if !(norm.is_finite() && norm > 0.0) {
-                break;
-            }
-            x /= norm;
-        }
-        let rayleigh = (x.transpose() * gram * x)[0].max(0.0);
-        self.smallest_direction = x;
-        let sigma_min = rayleigh.sqrt();
+        let sigma_min = self
+            .smallest_eigenvalue(gram, 4.0 * threshold * threshold)
+            .sqrt();
         let damping_sq = if sigma_min < threshold {
             let ratio = sigma_min / threshold;
             max_damping * max_damping * (1.0 - ratio * ratio)
         } else {
             0.0
         };
-        let l = if damping_sq > 0.0 {
-            match self.cholesky(&gram, regularisation + damping_sq) {
-                Some(l) => l,
-                None => return,
-            }
-        } else {
-            l
-        };
+        if damping_sq > 0.0
+            && !cholesky(
+                gram,
+                r,
+                regularisation + damping_sq,
+                &mut self.l,
+                &mut self.inverse_diagonal,
+            )
+        {
+            return;
+        }
         let sigma_max = trace.max(0.0).sqrt();
         self.report.rank = if sigma_min > 1e-9 * sigma_max {
-            self.report.rows
+            r as u8
         } else {
-            self.report.rows.saturating_sub(1)
+            r as u8 - 1
         };
         self.report.smallest_singular_value = sigma_min;
         self.report.damping = damping_sq.sqrt();
-        self.factor = l;
         self.valid = true;
     }
 
-    /// Cholesky factor of `gram + shift·I` over the selected rows; identity on the others.
-    fn cholesky(&self, gram: &Matrix6<f64>, shift: f64) -> Option<Matrix6<f64>> {
-        let mut l = Matrix6::<f64>::identity();
-        for i in 0..6 {
-            if !self.rows.contains_row(i) {
-                continue;
-            }
-            for k in 0..=i {
-                if !self.rows.contains_row(k) {
-                    continue;
-                }
-                let mut sum = gram[(i, k)];
-                if i == k {
-                    sum += shift;
-                }
-                for m in 0..k {
-                    sum -= l[(i, m)] * l[(k, m)];
-                }
-                if i == k {
-                    if !(sum > 0.0) {
-                        return None;
-                    }
-                    l[(i, i)] = sum.sqrt();
-                } else {
-                    l[(i, k)] = sum / l[(k, k)];
-                }
-            }
+    /// λ_min of the (permuted) Gram matrix by inverse iteration with the current full-rank factor,
+    /// warm-started from the previous direction: one step, and two more when the estimate falls below
+    /// `refine_below` (where the value matters). Returns the Rayleigh quotient (≥ λ_min; exact when
+    /// converged). Between control steps the warm start carries the iteration on, so the estimate
+    /// tracks a slowly varying Jacobian closely.
+    fn smallest_eigenvalue(&mut self, gram: &Square, refine_below: f64) -> f64 {
+        let r = self.r;
+        let mut x = self.smallest_direction;
+        let norm = (0..r).map(|i| x[i] * x[i]).sum::<f64>().sqrt();
+        if !(norm > 1e-6 && norm.is_finite()) {
+            x = [1.0; 6];
         }
-        Some(l)
-    }
-
-    fn mask(&self, y: &mut Vector6<f64>) {
-        for r in 0..6 {
-            if !self.rows.contains_row(r) {
-                y[r] = 0.0;
+        let mut estimate = f64::INFINITY;
+        for iteration in 0..3 {
+            if iteration == 1 && estimate >= refine_below {
+                break;
             }
+            triangular_solve(&self.l, &self.inverse_diagonal, r, &mut x);
+            let norm = (0..r).map(|i| x[i] * x[i]).sum::<f64>().sqrt();
+            if !(norm.is_finite() && norm > 0.0) {
+                return 0.0;
+            }
+            for v in x.iter_mut().take(r) {
+                *v /= norm;
+            }
+            // xᵀ·G·x in permuted coordinates.
+            let mut q = 0.0;
+            for a in 0..r {
+                let row = &gram[self.permutation[a]];
+                let mut s = 0.0;
+                for b in 0..r {
+                    s += row[self.permutation[b]] * x[b];
+                }
+                q += x[a] * s;
+            }
+            estimate = q.max(0.0);
         }
+        self.smallest_direction = x;
+        estimate
     }
 
     /// `G⁺·y` (exact) or `(G + λ²I)⁻¹·y` (damped), in place; unselected rows give 0.
     pub fn solve_gram(&self, y: &mut Vector6<f64>) {
-        self.mask(y);
         if !self.valid {
             y.fill(0.0);
             return;
         }
-        match self.method {
-            InverseMethod::Exact { .. } => {
-                let v = &self.factor;
-                let mut z = v.tr_mul(y);
-                z.component_mul_assign(&self.inverse_eigenvalues);
-                *y = v * z;
-                self.mask(y);
+        let r = self.r;
+        let mut x = [0.0; 6];
+        for p in 0..r {
+            x[p] = y[self.index[self.permutation[p]]];
+        }
+        if self.k == r {
+            triangular_solve(&self.l, &self.inverse_diagonal, r, &mut x);
+        } else {
+            // (LLᵀ)⁺x = L·M⁻¹·M⁻¹·Lᵀx.
+            let k = self.k;
+            let mut z = [0.0; 6];
+            for (a, za) in z.iter_mut().enumerate().take(k) {
+                *za = (0..r).map(|i| self.l[i][a] * x[i]).sum();
             }
-            InverseMethod::Damped { .. } => cholesky_solve(&self.factor, self.rows, y),
+            triangular_solve(&self.m, &self.m_inverse_diagonal, k, &mut z);
+            triangular_solve(&self.m, &self.m_inverse_diagonal, k, &mut z);
+            for (i, xi) in x.iter_mut().enumerate().take(r) {
+                *xi = (0..k).map(|a| self.l[i][a] * z[a]).sum();
+            }
+        }
+        y.fill(0.0);
+        for p in 0..r {
+            y[self.index[self.permutation[p]]] = x[p];
         }
     }
 
@@ -376,13 +467,97 @@ impl RowInverse {
     }
 }
 
+/// Cholesky factor of `a + shift·I` (n×n, n ≤ 6) into `l` with reciprocal diagonal; false if not
+/// positive definite.
+fn cholesky(
+    a: &Square,
+    n: usize,
+    shift: f64,
+    l: &mut Square,
+    inverse_diagonal: &mut [f64; 6],
+) -> bool {
+    // Fixed sizes let the compiler unroll the loops and overlap the independent updates.
+    match n {
+        6 => cholesky_n::<6>(a, shift, l, inverse_diagonal),
+        5 => cholesky_n::<5>(a, shift, l, inverse_diagonal),
+        4 => cholesky_n::<4>(a, shift, l, inverse_diagonal),
+        3 => cholesky_n::<3>(a, shift, l, inverse_diagonal),
+        2 => cholesky_n::<2>(a, shift, l, inverse_diagonal),
+        1 => cholesky_n::<1>(a, shift, l, inverse_diagonal),
+        _ => false,
+    }
+}
+
+#[inline(always)]
+fn cholesky_n<const N: usize>(
+    a: &Square,
+    shift: f64,
+    l: &mut Square,
+    inverse_diagonal: &mut [f64; 6],
+) -> bool {
+    *l = [[0.0; 6]; 6];
+    for k in 0..N {
+        // Column k: the diagonal first, then the entries below it (right-looking order keeps the
+        // updates of different rows independent).
+        let mut d = a[k][k] + shift;
+        for m in 0..k {
+            d -= l[k][m] * l[k][m];
+        }
+        if !(d > 0.0 && d.is_finite()) {
+            return false;
+        }
+        let d = d.sqrt();
+        let inv = 1.0 / d;
+        l[k][k] = d;
+        inverse_diagonal[k] = inv;
+        for i in k + 1..N {
+            let mut sum = a[i][k];
+            for m in 0..k {
+                sum -= l[i][m] * l[k][m];
+            }
+            l[i][k] = sum * inv;
+        }
+    }
+    true
+}
+
+/// Solves `L·Lᵀ·x = y` in place (n×n lower-triangular L with reciprocal diagonal).
+fn triangular_solve(l: &Square, inverse_diagonal: &[f64; 6], n: usize, y: &mut [f64; 6]) {
+    // Fixed sizes let the compiler unroll the loops.
+    match n {
+        6 => triangular_solve_n::<6>(l, inverse_diagonal, y),
+        5 => triangular_solve_n::<5>(l, inverse_diagonal, y),
+        4 => triangular_solve_n::<4>(l, inverse_diagonal, y),
+        3 => triangular_solve_n::<3>(l, inverse_diagonal, y),
+        2 => triangular_solve_n::<2>(l, inverse_diagonal, y),
+        1 => triangular_solve_n::<1>(l, inverse_diagonal, y),
+        _ => {}
+    }
+}
+
+#[inline(always)]
+fn triangular_solve_n<const N: usize>(l: &Square, inverse_diagonal: &[f64; 6], y: &mut [f64; 6]) {
+    for i in 0..N {
+        let mut s = y[i];
+        for k in 0..i {
+            s -= l[i][k] * y[k];
+        }
+        y[i] = s * inverse_diagonal[i];
+    }
+    for i in (0..N).rev() {
+        let mut s = y[i];
+        for k in i + 1..N {
+            s -= l[k][i] * y[k];
+        }
+        y[i] = s * inverse_diagonal[i];
+    }
+}
+
 /// `J·x` over the selected rows (others 0).
 pub fn multiply(j: &Matrix6xX<f64>, rows: Components, x: &[f64]) -> Vector6<f64> {
     let mut y = Vector6::zeros();
     for (c, &xc) in x.iter().enumerate().take(j.ncols()) {
-        if xc != 0.0 {
-            y += j.column(c) * xc;
-        }
+        y += j.column(c) * xc;
     }
     for r in 0..6 {
         if !rows.contains_row(r) {
@@ -390,35 +565,6 @@ pub fn multiply(j: &Matrix6xX<f64>, rows: Components, x: &[f64]) -> Vector6<f64>
         }
     }
     y
-}
-
-/// Solves `L·Lᵀ·x = y` in place over the selected rows.
-fn cholesky_solve(l: &Matrix6<f64>, rows: Components, y: &mut Vector6<f64>) {
-    for i in 0..6 {
-        if !rows.contains_row(i) {
-            y[i] = 0.0;
-            continue;
-        }
-        let mut s = y[i];
-        for k in 0..i {
-            if rows.contains_row(k) {
-                s -= l[(i, k)] * y[k];
-            }
-        }
-        y[i] = s / l[(i, i)];
-    }
-    for i in (0..6).rev() {
-        if !rows.contains_row(i) {
-            continue;
-        }
-        let mut s = y[i];
-        for k in i + 1..6 {
-            if rows.contains_row(k) {
-                s -= l[(k, i)] * y[k];
-            }
-        }
-        y[i] = s / l[(i, i)];
-    }
 }
 
 #[cfg(test)]
@@ -523,12 +669,13 @@ mod tests {
             j[(2, 2)] = s;
             let mut inv = RowInverse::new(method);
             let rep = inv.factor(&j, Components::POSITION);
-            // Inverse iteration converges fastest where damping matters (σ_min ≪ the others).
-            let tolerance = if s < threshold { 1e-9 } else { 1e-3 * s };
-            assert!(
-                (rep.smallest_singular_value - s).abs() <= tolerance,
-                "{rep:?}"
-            );
+            // Inverse iteration converges fastest where damping matters (σ_min ≪ the others); far
+            // from it, one step gives an upper bound, enough to know that no damping is due.
+            if s < threshold {
+                assert!((rep.smallest_singular_value - s).abs() <= 1e-9, "{rep:?}");
+            } else {
+                assert!(rep.smallest_singular_value >= s - 1e-12, "{rep:?}");
+            }
             let expect = if s < threshold {
                 max_damping * (1.0 - (s / threshold).powi(2)).sqrt()
             } else {
