@@ -5,6 +5,12 @@ use nalgebra::{Matrix3, Matrix6xX, Vector3};
 use crate::model::{JointKind, SerialChain};
 use crate::spatial::Pose;
 
+/// `R·v` for `R` given by its columns.
+#[inline(always)]
+fn rotate(r: &[Vector3<f64>; 3], v: &Vector3<f64>) -> Vector3<f64> {
+    r[0] * v.x + r[1] * v.y + r[2] * v.z
+}
+
 /// A joint vector that does not fit the model.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum KinematicsError {
@@ -32,6 +38,10 @@ pub struct KinematicsData {
     base_from_joint: Vec<Pose>,
     base_from_tool: Pose,
     jacobian_in_base: Matrix6xX<f64>,
+    /// Per joint, `[sin θ, cos θ]` (revolute) or `[θ, 0]` (prismatic): computed in a pass of their
+    /// own, so that the frame recursion has no function call (sin/cos are calls into libm, and
+    /// every call spills the recursion's registers).
+    motion: Vec<[f64; 2]>,
 }
 
 impl KinematicsData {
@@ -41,6 +51,7 @@ impl KinematicsData {
             base_from_joint: vec![Pose::identity(); model.dof()],
             base_from_tool: Pose::identity(),
             jacobian_in_base: Matrix6xX::zeros(model.dof()),
+            motion: vec![[0.0, 1.0]; model.dof()],
         }
     }
 
@@ -54,7 +65,7 @@ impl KinematicsData {
     /// Never allocates. `data` must come from [`KinematicsData::new`] for the same model.
     pub fn update(&mut self, model: &SerialChain, q: &[f64]) -> Result<(), KinematicsError> {
         let n = model.dof();
-        if q.len() != n || self.base_from_joint.len() != n {
+        if q.len() != n || self.base_from_joint.len() != n || self.motion.len() != n {
             return Err(KinematicsError::WrongLength {
                 expected: n,
                 got: q.len(),
@@ -63,29 +74,49 @@ impl KinematicsData {
         if let Some(i) = q.iter().position(|v| !v.is_finite()) {
             return Err(KinematicsError::NonFinite { joint: i + 1 });
         }
-        let mut r: Matrix3<f64> = Matrix3::identity();
-        let mut t: Vector3<f64> = Vector3::zeros();
-        for (i, joint) in model.joints().iter().enumerate() {
-            let x = &joint.previous_from_joint;
-            t += r * x.translation.vector;
-            r *= x.rotation.matrix();
-            let theta = joint.sign * q[i] + joint.offset;
-            match joint.kind {
+        for ((joint, &q_i), motion) in model.joints().iter().zip(q).zip(&mut self.motion) {
+            let theta = joint.sign * q_i + joint.offset;
+            *motion = match joint.kind {
                 JointKind::Revolute => {
                     let (s, c) = theta.sin_cos();
-                    let c0 = r.column(0).into_owned();
-                    let c1 = r.column(1).into_owned();
-                    r.set_column(0, &(c0 * c + c1 * s));
-                    r.set_column(1, &(c1 * c - c0 * s));
+                    [s, c]
                 }
-                JointKind::Prismatic => {
-                    t += r.column(2) * theta;
-                }
+                JointKind::Prismatic => [theta, 0.0],
+            };
+        }
+        // The running pose base_from_frame: rotation by columns, translation.
+        let mut r: [Vector3<f64>; 3] = [Vector3::x(), Vector3::y(), Vector3::z()];
+        let mut t: Vector3<f64> = Vector3::zeros();
+        for ((joint, motion), frame) in model
+            .joints()
+            .iter()
+            .zip(&self.motion)
+            .zip(self.base_from_joint.iter_mut())
+        {
+            let x = &joint.previous_from_joint;
+            let xr = x.rotation.matrix();
+            t += rotate(&r, &x.translation.vector);
+            // The moved frame's axes in the previous frame, the columns of X·Rz(θ):
+            // (c·x0 + s·x1, c·x1 − s·x0, x2). They do not depend on `r`, so the recursion's
+            // critical path is one matrix-vector product per joint.
+            let (local_x, local_y) = match joint.kind {
+                JointKind::Revolute => (
+                    xr.column(0) * motion[1] + xr.column(1) * motion[0],
+                    xr.column(1) * motion[1] - xr.column(0) * motion[0],
+                ),
+                JointKind::Prismatic => (xr.column(0).into_owned(), xr.column(1).into_owned()),
+            };
+            let x_axis = rotate(&r, &local_x);
+            let y = rotate(&r, &local_y);
+            let z = rotate(&r, &xr.column(2).into_owned());
+            r = [x_axis, y, z];
+            if joint.kind == JointKind::Prismatic {
+                t += z * motion[0];
             }
-            let frame = &mut self.base_from_joint[i];
-            *frame.rotation.matrix_mut_unchecked() = r;
+            *frame.rotation.matrix_mut_unchecked() = Matrix3::from_columns(&r);
             frame.translation.vector = t;
         }
+        let mut r = Matrix3::from_columns(&r);
         let x = model.last_from_tool();
         t += r * x.translation.vector;
         r *= x.rotation.matrix();
@@ -189,6 +220,73 @@ theta = 0.0
         assert!((j[(1, 0)] - x).abs() < 1e-14);
         assert!((j[(0, 2)] + 0.5 * s123).abs() < 1e-14);
         assert!((j[(5, 1)] - 1.0).abs() < 1e-14);
+    }
+
+    /// Revolute and prismatic joints, signs and offsets, a tool transform, both DH conventions.
+    const MIXED: &str = r#"
+name = "mixed"
+convention = "CONVENTION"
+tool = { xyz = [0.1, -0.2, 0.3], rpy = [0.4, -0.5, 0.6] }
+[[joints]]
+a = 0.3
+alpha = 0.7
+d = 0.2
+theta = 0.1
+sign = -1
+[[joints]]
+type = "prismatic"
+a = -0.1
+alpha = -1.2
+d = 0.4
+theta = 0.9
+sign = -1
+[[joints]]
+a = 0.5
+alpha = 2.0
+d = -0.3
+theta = -0.4
+"#;
+
+    #[test]
+    fn mixed_chain_jacobian_matches_finite_differences() {
+        use crate::spatial::rotation_log;
+        for convention in ["standard", "modified"] {
+            let text = MIXED.replace("CONVENTION", convention);
+            let model = parse_dh_toml(&text, Path::new("mixed.toml")).unwrap();
+            let q = [0.8, 0.25, -1.9];
+            let mut data = KinematicsData::new(&model);
+            data.update(&model, &q).unwrap();
+            let h = 1e-6;
+            for i in 0..3 {
+                let (mut plus, mut minus) = (q, q);
+                plus[i] += h;
+                minus[i] -= h;
+                let mut d = KinematicsData::new(&model);
+                d.update(&model, &plus).unwrap();
+                let tool_plus = *d.base_from_tool();
+                d.update(&model, &minus).unwrap();
+                let tool_minus = *d.base_from_tool();
+                let v = (tool_plus.translation.vector - tool_minus.translation.vector) / (2.0 * h);
+                let w = rotation_log(
+                    &(tool_plus.rotation.matrix() * tool_minus.rotation.matrix().transpose()),
+                ) / (2.0 * h);
+                let column = data.jacobian_in_base().column(i);
+                assert!(
+                    (column.fixed_rows::<3>(0) - v).amax() < 1e-8
+                        && (column.fixed_rows::<3>(3) - w).amax() < 1e-8,
+                    "{convention}, joint {}: {} vs {} {}",
+                    i + 1,
+                    column.transpose(),
+                    v.transpose(),
+                    w.transpose()
+                );
+            }
+            // Joint frames are rotations.
+            for frame in data.joint_frames() {
+                let r = frame.rotation.matrix();
+                assert!((r.transpose() * r - Matrix3::identity()).amax() < 1e-14);
+            }
+        }
     }
 
     #[test]

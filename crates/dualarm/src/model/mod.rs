@@ -65,7 +65,21 @@ pub enum ModelError {
         /// The valid names.
         valid: Vec<String>,
     },
-    /// A selection option that this kind of file does not take.
+    /// A URDF tree with several leaves below the base link and no tip link chosen.
+    #[error(
+        "model file {path}: the tree below base link '{base_link}' has several leaf links ({}); choose the tip link",
+        leaves.join(", ")
+    )]
+    SeveralLeaves {
+        /// The file.
+        path: PathBuf,
+        /// The base link of the chain.
+        base_link: String,
+        /// The leaf links below it, sorted.
+        leaves: Vec<String>,
+    },
+    /// A selection that makes no chain (a tip link not below the base link, several root links),
+    /// or a selection option that this kind of file does not take.
     #[error("model file {path}: {message}")]
     Selection {
         /// The file.
