@@ -190,23 +190,21 @@ impl RowInverse {
         if r == 0 {
             return self.report;
         }
-        // G = J·Jᵀ of the full columns (fixed 6×6: unrolled and vectorised), then compressed to the
-        // selected rows.
+        // G = J·Jᵀ of the full columns (lower triangle of a fixed 6×6: the compiler unrolls it), then
+        // compressed to the selected rows.
         let mut full = Matrix6::<f64>::zeros();
         for c in 0..j.ncols() {
             let v: Vector6<f64> = j.fixed_view::<6, 1>(0, c).into_owned();
-            if v != Vector6::zeros() {
-                full.syger(1.0, &v, &v, 1.0);
+            if v == Vector6::zeros() {
+                continue; // e.g. arm B's columns of [J_A 0]
             }
+            full += v * v.transpose();
         }
         let mut gram: Square = [[0.0; 6]; 6];
         let mut finite = true;
         for a in 0..r {
             for b in 0..=a {
-                let g = full[(
-                    self.index[a].max(self.index[b]),
-                    self.index[a].min(self.index[b]),
-                )];
+                let g = full[(self.index[a], self.index[b])];
                 finite &= g.is_finite();
                 gram[a][b] = g;
                 gram[b][a] = g;
@@ -295,8 +293,14 @@ impl RowInverse {
             self.report.smallest_singular_value = residual_pivot.sqrt();
         } else {
             let refine_below = 1e-6 * largest_diagonal;
+            let mut permuted: Square = [[0.0; 6]; 6];
+            for p in 0..r {
+                for q in 0..r {
+                    permuted[p][q] = gram[self.permutation[p]][self.permutation[q]];
+                }
+            }
             self.report.smallest_singular_value =
-                self.smallest_eigenvalue(gram, refine_below).sqrt();
+                self.smallest_eigenvalue(&permuted, refine_below).sqrt();
         }
         self.report.rank = k as u8;
         self.valid = true;
@@ -351,7 +355,7 @@ impl RowInverse {
         self.valid = true;
     }
 
-    /// λ_min of the (permuted) Gram matrix by inverse iteration with the current full-rank factor,
+    /// λ_min of the Gram matrix (in the factor's pivot order) by inverse iteration with the current full-rank factor,
     /// warm-started from the previous direction: one step, and two more when the estimate falls below
     /// `refine_below` (where the value matters). Returns the Rayleigh quotient (≥ λ_min; exact when
     /// converged). Between control steps the warm start carries the iteration on, so the estimate
@@ -376,16 +380,7 @@ impl RowInverse {
             for v in x.iter_mut().take(r) {
                 *v /= norm;
             }
-            // xᵀ·G·x in permuted coordinates.
-            let mut q = 0.0;
-            for a in 0..r {
-                let row = &gram[self.permutation[a]];
-                let mut s = 0.0;
-                for b in 0..r {
-                    s += row[self.permutation[b]] * x[b];
-                }
-                q += x[a] * s;
-            }
+            let q = rayleigh(gram, r, &x);
             estimate = q.max(0.0);
         }
         self.smallest_direction = x;
@@ -495,7 +490,7 @@ fn cholesky_n<const N: usize>(
     l: &mut Square,
     inverse_diagonal: &mut [f64; 6],
 ) -> bool {
-    *l = [[0.0; 6]; 6];
+    // Only the lower triangle is written and read.
     for k in 0..N {
         // Column k: the diagonal first, then the entries below it (right-looking order keeps the
         // updates of different rows independent).
@@ -519,6 +514,32 @@ fn cholesky_n<const N: usize>(
         }
     }
     true
+}
+
+/// `xᵀ·G·x` over the leading n×n block.
+fn rayleigh(g: &Square, n: usize, x: &[f64; 6]) -> f64 {
+    match n {
+        6 => rayleigh_n::<6>(g, x),
+        5 => rayleigh_n::<5>(g, x),
+        4 => rayleigh_n::<4>(g, x),
+        3 => rayleigh_n::<3>(g, x),
+        2 => rayleigh_n::<2>(g, x),
+        1 => rayleigh_n::<1>(g, x),
+        _ => 0.0,
+    }
+}
+
+#[inline(always)]
+fn rayleigh_n<const N: usize>(g: &Square, x: &[f64; 6]) -> f64 {
+    let mut q = 0.0;
+    for a in 0..N {
+        let mut s = 0.0;
+        for b in 0..N {
+            s += g[a][b] * x[b];
+        }
+        q += x[a] * s;
+    }
+    q
 }
 
 /// Solves `L·Lᵀ·x = y` in place (n×n lower-triangular L with reciprocal diagonal).
