@@ -28,6 +28,12 @@ pub type Pose = IsometryMatrix3<f64>;
 /// A twist `[v; ω]`: linear velocity (m/s) of a point, then angular velocity (rad/s).
 pub type Twist = Vector6<f64>;
 
+/// Whether every entry of the pose (rotation and translation) is finite.
+pub fn pose_is_finite(p: &Pose) -> bool {
+    p.rotation.matrix().iter().all(|v| v.is_finite())
+        && p.translation.vector.iter().all(|v| v.is_finite())
+}
+
 /// The skew-symmetric matrix `S(v)` with `S(v)·u = v × u`.
 #[inline]
 pub fn skew(v: &Vector3<f64>) -> Matrix3<f64> {

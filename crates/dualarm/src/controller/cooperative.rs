@@ -8,9 +8,9 @@ use crate::controller::limits::JointLimit;
 use crate::controller::priority::{
     analyse_redundancy, PriorityMode, Promotion, RedundancyAnalysis,
 };
-use crate::kinematics::{ArmId, DualArm, DualArmData};
+use crate::kinematics::{rotate_jacobian, ArmId, DualArm, DualArmData};
 use crate::linalg::{Hierarchy, HierarchyForm, Level, LevelReport, RowInverse};
-use crate::spatial::{orientation_error, Pose, Twist};
+use crate::spatial::{orientation_error, pose_is_finite, Pose, Twist};
 
 /// The references of one step.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -42,11 +42,6 @@ impl Reference {
             && self.relative_twist_in_a_tool.iter().all(|v| v.is_finite())
             && self.a_tool_twist_in_world.iter().all(|v| v.is_finite())
     }
-}
-
-fn pose_is_finite(p: &Pose) -> bool {
-    p.rotation.matrix().iter().all(|v| v.is_finite())
-        && p.translation.vector.iter().all(|v| v.is_finite())
 }
 
 /// How a step ended.
@@ -246,6 +241,7 @@ impl Controller {
             self.arms.a.world_from_base.rotation.matrix(),
             self.data.a.jacobian_in_base(),
             &mut self.arm_a_world_jacobian,
+            0,
         );
         for c in 0..n_a {
             self.arm_a_task_jacobian
@@ -295,6 +291,7 @@ impl Controller {
                         self.arms.b.world_from_base.rotation.matrix(),
                         self.data.b.jacobian_in_base(),
                         &mut self.arm_b_world_jacobian,
+                        0,
                     );
                     self.arm_b_inverse
                         .factor(&self.arm_b_world_jacobian, cfg.arm_b_components);
@@ -408,22 +405,6 @@ fn norm_over(v: &Vector6<f64>, start: usize, rows: crate::spatial::Components) -
         }
     }
     s.sqrt()
-}
-
-/// `out = diag(R, R)·j`, column by column.
-fn rotate_jacobian(r: &nalgebra::Matrix3<f64>, j: &Matrix6xX<f64>, out: &mut Matrix6xX<f64>) {
-    for c in 0..j.ncols() {
-        let col = j.column(c);
-        let v = r * Vector3::new(col[0], col[1], col[2]);
-        let w = r * Vector3::new(col[3], col[4], col[5]);
-        let mut o = out.column_mut(c);
-        o[0] = v.x;
-        o[1] = v.y;
-        o[2] = v.z;
-        o[3] = w.x;
-        o[4] = w.y;
-        o[5] = w.z;
-    }
 }
 
 fn validate(config: &ControllerConfig, arms: &DualArm) -> Result<(), ConfigError> {

@@ -20,7 +20,7 @@
 
 use nalgebra::{Matrix6xX, Vector3};
 
-use crate::kinematics::{KinematicsData, KinematicsError};
+use crate::kinematics::{rotate_jacobian, KinematicsData, KinematicsError};
 use crate::model::SerialChain;
 use crate::spatial::Pose;
 
@@ -158,19 +158,7 @@ impl DualArmData {
             out[4] = -w.y;
             out[5] = -w.z;
         }
-        let jb = self.b.jacobian_in_base();
-        for c in 0..jb.ncols() {
-            let col = jb.column(c);
-            let v = a_tool_from_b_base * Vector3::new(col[0], col[1], col[2]);
-            let w = a_tool_from_b_base * Vector3::new(col[3], col[4], col[5]);
-            let mut out = jr.column_mut(n_a + c);
-            out[0] = v.x;
-            out[1] = v.y;
-            out[2] = v.z;
-            out[3] = w.x;
-            out[4] = w.y;
-            out[5] = w.z;
-        }
+        rotate_jacobian(&a_tool_from_b_base, self.b.jacobian_in_base(), jr, n_a);
         Ok(())
     }
 

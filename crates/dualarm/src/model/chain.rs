@@ -2,7 +2,7 @@
 //! joint ranges. Buffers for one configuration live apart, in [`crate::kinematics::KinematicsData`].
 
 use crate::model::ModelError;
-use crate::spatial::Pose;
+use crate::spatial::{pose_is_finite, Pose};
 
 /// How a joint moves its child frame: about or along the local z axis of its joint frame.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -172,9 +172,4 @@ impl SerialChain {
         out.last_from_tool *= tool_from_new_tool;
         out
     }
-}
-
-fn pose_is_finite(p: &Pose) -> bool {
-    p.rotation.matrix().iter().all(|v| v.is_finite())
-        && p.translation.vector.iter().all(|v| v.is_finite())
 }
