@@ -1,6 +1,6 @@
 //! `dualarm kinematics` and `dualarm relative`.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use clap::Args;

@@ -1,0 +1,288 @@
+//! `dualarm run` and `dualarm reproduce`, run as a user would: exit codes, messages, outputs, and
+//! the refusal to overwrite another run.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn dualarm(args: &[&str], cwd: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_dualarm"))
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("the binary runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn models() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../models")
+        .canonicalize()
+        .unwrap()
+}
+
+/// A short planar scenario (1 s at 100 Hz) with one limited joint and a claim.
+fn small_scenario(extra: &str) -> String {
+    let model = models().join("planar3r.toml");
+    format!(
+        r#"
+name = "small"
+duration_s = 1.0
+period_s = 0.01
+[arms.a]
+model = "{model}"
+initial_joints = [0.3, 1.2, -0.6]
+[[arms.a.joint_limits]]
+joint = 2
+lower = -1.7
+upper = 3.14
+band = 0.2
+gain = 20.0
+[arms.b]
+model = "{model}"
+base = {{ xyz = [3.0, 0.0, 0.0], rpy = [0.0, 0.0, 3.141592653589793] }}
+initial_joints = [0.4, -1.0, 0.3]
+[relative]
+components = ["x", "y", "rz"]
+[task]
+components = ["x", "y", "rz"]
+[[task.segments]]
+type = "line"
+velocity = [0.01, 0.0]
+duration_s = 0.5
+{extra}
+"#,
+        model = model.display()
+    )
+}
+
+const CLAIM: &str = r#"
+[[expect]]
+id = "small_relative_pose_kept"
+paper = "The relative pose is kept."
+check = "metric"
+metric = "max_relative_position_error_m"
+max = 1e-6
+"#;
+
+#[test]
+fn run_writes_log_and_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("s.toml"), small_scenario("")).unwrap();
+    let o = dualarm(&["run", "s.toml", "--out", "out"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    // No progress bar when stderr is not a terminal: only the closing line.
+    assert_eq!(stderr(&o).lines().count(), 1, "{}", stderr(&o));
+    assert!(stderr(&o).contains("small: 101 steps"), "{}", stderr(&o));
+
+    let summary: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join("out/summary.json")).unwrap(),
+    )
+    .unwrap();
+    for key in [
+        "max_relative_position_error_m",
+        "max_relative_orientation_error_rad",
+        "max_path_error_m",
+        "final_path_error_m",
+        "max_joint_velocity_rad_s",
+        "max_joint_velocity_jump_rad_s",
+        "max_joint_acceleration_jump_rad_s2",
+    ] {
+        assert!(summary[key].is_number(), "{key}: {summary}");
+    }
+    let limits = summary["joint_limits"].as_array().unwrap();
+    assert_eq!(limits.len(), 1);
+    assert_eq!(limits[0]["arm"], "a");
+    assert_eq!(limits[0]["joint"], 2);
+    for key in ["lower_rad", "upper_rad", "min_margin_rad"] {
+        assert!(limits[0][key].is_number(), "{key}");
+    }
+    assert!(limits[0]["violated"].is_boolean());
+
+    let log = std::fs::read_to_string(dir.path().join("out/log.csv")).unwrap();
+    let mut lines = log.lines();
+    let header = lines.next().unwrap();
+    assert!(
+        header.starts_with("time_s,qa1,qa2,qa3,qb1,qb2,qb3,dqa1,"),
+        "{header}"
+    );
+    for column in [
+        "w_a2",
+        "dqplus_a2",
+        "rel_pos_err_m",
+        "rel_ori_err_rad",
+        "path_err_m",
+        "a_des_x",
+        "b_z",
+    ] {
+        assert!(
+            header.split(',').any(|c| c == column),
+            "{column} in {header}"
+        );
+    }
+    assert_eq!(lines.count(), 101);
+    // No temporary file is left behind.
+    let names: Vec<String> = std::fs::read_dir(dir.path().join("out"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names.len(), 2, "{names:?}");
+}
+
+#[test]
+fn run_refuses_to_overwrite_another_run_unless_forced() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("s.toml"), small_scenario("")).unwrap();
+    assert!(dualarm(&["run", "s.toml", "--out", "out"], dir.path())
+        .status
+        .success());
+    let before = std::fs::read(dir.path().join("out/summary.json")).unwrap();
+    let o = dualarm(&["run", "s.toml", "--out", "out"], dir.path());
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("holds another run"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--force"), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read(dir.path().join("out/summary.json")).unwrap(),
+        before
+    );
+    let o = dualarm(&["run", "s.toml", "--out", "out", "--force"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    // A directory with only a log in it also holds a run.
+    std::fs::create_dir(dir.path().join("half")).unwrap();
+    std::fs::write(dir.path().join("half/log.csv"), "time_s\n").unwrap();
+    let o = dualarm(&["run", "s.toml", "--out", "half"], dir.path());
+    assert_eq!(o.status.code(), Some(1));
+}
+
+#[test]
+fn bad_scenario_exits_non_zero_naming_file_and_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases = [
+        (
+            small_scenario("").replace("band = 0.2", "bandd = 0.2"),
+            "arms.a.joint_limits[0].bandd",
+        ),
+        (
+            small_scenario("[controller]\nhierarchy = \"precise\""),
+            "controller.hierarchy",
+        ),
+        (
+            small_scenario("").replacen("planar3r.toml", "missing.toml", 1),
+            "arms.a.model",
+        ),
+        (
+            small_scenario("").replace("period_s = 0.01", "period_s = 0.0"),
+            "period_s",
+        ),
+    ];
+    for (i, (text, key)) in cases.iter().enumerate() {
+        let name = format!("bad{i}.toml");
+        std::fs::write(dir.path().join(&name), text).unwrap();
+        let o = dualarm(&["run", &name, "--out", &format!("out{i}")], dir.path());
+        assert_eq!(o.status.code(), Some(1), "{key}");
+        let message = stderr(&o);
+        assert!(message.contains(&name), "{message}");
+        assert!(message.contains(key), "{key}: {message}");
+        assert!(!dir.path().join(format!("out{i}/summary.json")).exists());
+    }
+    let o = dualarm(&["run", "nowhere.toml", "--out", "x"], dir.path());
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("nowhere.toml"));
+    // A missing --out is a usage error.
+    let o = dualarm(&["run", "bad0.toml"], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn reproduce_writes_results_with_each_claim() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenarios = dir.path().join("scenarios/paper");
+    std::fs::create_dir_all(&scenarios).unwrap();
+    std::fs::write(scenarios.join("one.toml"), small_scenario(CLAIM)).unwrap();
+    let compare = r#"
+[[expect]]
+id = "two_same_path_error_as_one"
+paper = "Same path error as one."
+check = "compare"
+metric = "max_path_error_m"
+other = "one.toml"
+min_ratio = 0.99
+max_ratio = 1.01
+"#;
+    std::fs::write(
+        scenarios.join("two.toml"),
+        small_scenario(compare).replace("name = \"small\"", "name = \"two\""),
+    )
+    .unwrap();
+    // The default folders are relative to the current directory.
+    let o = dualarm(&["reproduce"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let results = std::fs::read_to_string(dir.path().join("out/reproduce/results.md")).unwrap();
+    assert!(
+        results.contains("| small | `small_relative_pose_kept` |"),
+        "{results}"
+    );
+    assert!(results.contains("two_same_path_error_as_one"), "{results}");
+    assert!(results.contains("| pass |"), "{results}");
+    for case in ["one", "two"] {
+        assert!(dir
+            .path()
+            .join(format!("out/reproduce/{case}/summary.json"))
+            .is_file());
+        assert!(dir
+            .path()
+            .join(format!("out/reproduce/{case}/log.csv"))
+            .is_file());
+    }
+    // Running again replaces reproduce's own output.
+    let o = dualarm(&["reproduce"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+#[test]
+fn reproduce_fails_when_a_claim_does_not_hold() {
+    let dir = tempfile::tempdir().unwrap();
+    let claim = CLAIM.replace("max = 1e-6", "max = 1e-30");
+    std::fs::write(dir.path().join("one.toml"), small_scenario(&claim)).unwrap();
+    let o = dualarm(
+        &["reproduce", "--scenarios", ".", "--out", "results"],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("small_relative_pose_kept"),
+        "{}",
+        stderr(&o)
+    );
+    let results = std::fs::read_to_string(dir.path().join("results/results.md")).unwrap();
+    assert!(results.contains("**FAIL**"), "{results}");
+}
+
+#[test]
+fn reproduce_without_scenarios_says_where_it_looked() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = dualarm(&["reproduce"], dir.path());
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("scenarios/paper"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--scenarios"), "{}", stderr(&o));
+}
+
+#[test]
+fn a_shipped_hardware_scenario_runs_from_the_cli() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper/caseB_hardware.toml");
+    let o = dualarm(
+        &["run", scenario.to_str().unwrap(), "--out", "b"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("b/summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["robot"], "hardware");
+    assert_eq!(summary["priority"], "P_IB");
+    assert_eq!(summary["joint_limits"][0]["violated"], false);
+}
