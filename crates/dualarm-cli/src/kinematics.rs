@@ -54,7 +54,7 @@ struct KinematicsOutput {
 }
 
 fn load(
-    model: &PathBuf,
+    model: &Path,
     base_link: &Option<String>,
     tip_link: &Option<String>,
 ) -> Result<SerialChain> {
