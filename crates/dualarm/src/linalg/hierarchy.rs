@@ -167,11 +167,15 @@ impl Hierarchy {
             }
         };
         for (i, level) in levels.iter().enumerate().rev() {
-            if !zero {
-                self.inverses[i].project(&self.jacobians[i], out);
+            // P_i·t + J_i⁺v_i = t + J_i⁺(v_i − J_i·t): one solve instead of two (the projector and
+            // the inverse share the same Gram factor, damped or not).
+            if zero {
+                self.inverses[i].add_pinv(&self.jacobians[i], level.desired, out);
+            } else {
+                let residual = level.desired - multiply(&self.jacobians[i], level.rows, out);
+                self.inverses[i].add_pinv(&self.jacobians[i], &residual, out);
             }
             zero = false;
-            self.inverses[i].add_pinv(&self.jacobians[i], level.desired, out);
             if let Some(u) = level.joint_velocity {
                 for (o, ui) in out.iter_mut().zip(u) {
                     *o += ui;
