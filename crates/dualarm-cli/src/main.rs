@@ -4,6 +4,9 @@
 //! cause chain and exit with status 1 (usage errors: 2, from clap).
 
 mod kinematics;
+mod plot;
+mod reproduce;
+mod run;
 
 use clap::{Parser, Subcommand};
 
@@ -24,6 +27,13 @@ enum Command {
     Kinematics(kinematics::KinematicsArgs),
     /// Relative pose and relative Jacobian (eq. 2-4) of two arms, as JSON on stdout.
     Relative(kinematics::RelativeArgs),
+    /// Run a scenario file: writes DIR/log.csv and DIR/summary.json.
+    Run(run::RunArgs),
+    /// Run every shipped paper scenario and write DIR/results.md with each claim checked.
+    Reproduce(reproduce::ReproduceArgs),
+    /// Figures of a run (SVG and PNG) from DIR/log.csv and DIR/summary.json; or, with --report,
+    /// the self-contained report.html of a reproduce directory.
+    Plot(plot::PlotArgs),
 }
 
 fn main() {
@@ -31,6 +41,9 @@ fn main() {
     let result = match cli.command {
         Command::Kinematics(args) => kinematics::run_kinematics(&args),
         Command::Relative(args) => kinematics::run_relative(&args),
+        Command::Run(args) => run::run(&args),
+        Command::Reproduce(args) => reproduce::reproduce(&args),
+        Command::Plot(args) => plot::run_plot(&args),
     };
     if let Err(error) = result {
         eprintln!("error: {error}");

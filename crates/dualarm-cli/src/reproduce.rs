@@ -1,5 +1,6 @@
 //! `dualarm reproduce [--out DIR] [--scenarios DIR]`: runs every shipped paper scenario, checks the
-//! claims written in each file's `[[expect]]` table and writes `DIR/results.md`.
+//! claims written in each file's `[[expect]]` table and writes `DIR/results.md`, `DIR/results.json`
+//! and the self-contained `DIR/report.html`.
 
 use std::collections::HashMap;
 use std::fmt::Write as _;
@@ -111,6 +112,28 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<()> {
 
     let report = results_markdown(&cases, &args.out);
     write_atomically(&args.out.join("results.md"), report.as_bytes())?;
+    let rows: Vec<serde_json::Value> = cases
+        .iter()
+        .flat_map(|c| {
+            c.claims.iter().map(move |r| {
+                serde_json::json!({
+                    "case": c.summary.scenario,
+                    "claim": r.id,
+                    "paper": r.paper,
+                    "measured": r.measured,
+                    "bound": r.expected,
+                    "pass": if r.checked { Some(r.passed) } else { None },
+                })
+            })
+        })
+        .collect();
+    write_atomically(
+        &args.out.join("results.json"),
+        serde_json::to_string_pretty(&rows)?.as_bytes(),
+    )?;
+    // The report comes before the verdict, so that a failing reproduction can be looked at too.
+    crate::plot::report::write_report(&args.out)
+        .with_context(|| format!("writing {}", args.out.join("report.html").display()))?;
     let failed: Vec<String> = cases
         .iter()
         .flat_map(|c| {

@@ -42,6 +42,9 @@ pub struct JointLimitSummary {
 pub struct Summary {
     /// Scenario name.
     pub scenario: String,
+    /// The scenario file (absolute where it can be resolved): `dualarm plot` reloads the arms from
+    /// it to draw them.
+    pub scenario_path: String,
     /// `ideal` or `hardware`.
     pub robot: String,
     /// `paper` or `exact`.
@@ -320,6 +323,10 @@ impl Accumulator {
         let c = &scenario.controller;
         Summary {
             scenario: scenario.name.clone(),
+            scenario_path: std::fs::canonicalize(&scenario.path)
+                .unwrap_or_else(|_| scenario.path.clone())
+                .display()
+                .to_string(),
             robot: scenario.response.name().into(),
             hierarchy: match c.hierarchy {
                 crate::linalg::HierarchyForm::Paper => "paper",
