@@ -149,10 +149,10 @@ impl Hierarchy {
     }
 
     fn solve_paper(&mut self, levels: &[Level<'_>], bottom: Option<&[f64]>, out: &mut [f64]) {
+        // The levels' own Jacobians are used as they are: no copy.
         for (i, level) in levels.iter().enumerate() {
-            self.jacobians[i].copy_from(level.jacobian);
             self.rows[i] = level.rows;
-            let report = self.inverses[i].factor(&self.jacobians[i], level.rows);
+            let report = self.inverses[i].factor(level.jacobian, level.rows);
             self.reports[i].inverse = report;
         }
         // Innermost first: t = u_∞; t ← J_i⁺v_i + u_i + P_i·t.
@@ -170,10 +170,10 @@ impl Hierarchy {
             // P_i·t + J_i⁺v_i = t + J_i⁺(v_i − J_i·t): one solve instead of two (the projector and
             // the inverse share the same Gram factor, damped or not).
             if zero {
-                self.inverses[i].add_pinv(&self.jacobians[i], level.desired, out);
+                self.inverses[i].add_pinv(level.jacobian, level.desired, out);
             } else {
-                let residual = level.desired - multiply(&self.jacobians[i], level.rows, out);
-                self.inverses[i].add_pinv(&self.jacobians[i], &residual, out);
+                let residual = level.desired - multiply(level.jacobian, level.rows, out);
+                self.inverses[i].add_pinv(level.jacobian, &residual, out);
             }
             zero = false;
             if let Some(u) = level.joint_velocity {
@@ -244,14 +244,15 @@ impl Hierarchy {
 
     /// Applies to `x` the null-space projection below the first `k` levels of the last solve, in
     /// the solver's form: `P₁·P₂···P_k·x` (paper) or `Pᴬ_k·x` (exact). Use it to add a joint-space
-    /// velocity at priority k+1 after a solve. `k` is clamped to the levels solved.
-    pub fn project_below(&self, k: usize, x: &mut [f64]) {
-        let k = k.min(self.levels_used);
+    /// velocity at priority k+1 after a solve; `levels` must be those of that solve. `k` is clamped
+    /// to the levels solved.
+    pub fn project_below(&self, levels: &[Level<'_>], k: usize, x: &mut [f64]) {
+        let k = k.min(self.levels_used).min(levels.len());
         match self.form {
             HierarchyForm::Exact => self.project_levels(k, x),
             HierarchyForm::Paper => {
                 for i in (0..k).rev() {
-                    self.inverses[i].project(&self.jacobians[i], x);
+                    self.inverses[i].project(levels[i].jacobian, x);
                 }
             }
         }

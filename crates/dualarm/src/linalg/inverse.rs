@@ -29,7 +29,7 @@
 // Index loops mirror the matrix formulas (rows, columns, pivots) and are kept as written.
 #![allow(clippy::needless_range_loop)]
 
-use nalgebra::{Matrix6, Matrix6xX, Vector6};
+use nalgebra::{Matrix6xX, Vector6};
 
 use crate::spatial::Components;
 
@@ -190,27 +190,30 @@ impl RowInverse {
         if r == 0 {
             return self.report;
         }
-        // G = J·Jᵀ of the full columns (lower triangle of a fixed 6×6: the compiler unrolls it), then
+        // G = J·Jᵀ of the full columns (a fixed 6×6: the compiler unrolls and vectorises it), then
         // compressed to the selected rows.
-        let mut full = Matrix6::<f64>::zeros();
-        for c in 0..j.ncols() {
-            let v: Vector6<f64> = j.fixed_view::<6, 1>(0, c).into_owned();
-            if v == Vector6::zeros() {
-                continue; // e.g. arm B's columns of [J_A 0]
-            }
-            full += v * v.transpose();
-        }
-        let mut gram: Square = [[0.0; 6]; 6];
-        let mut finite = true;
-        for a in 0..r {
-            for b in 0..=a {
-                let g = full[(self.index[a], self.index[b])];
-                finite &= g.is_finite();
-                gram[a][b] = g;
-                gram[b][a] = g;
+        let mut full: Square = [[0.0; 6]; 6];
+        for col in j.as_slice().chunks_exact(6) {
+            for a in 0..6 {
+                let ca = col[a];
+                for b in 0..6 {
+                    full[a][b] += ca * col[b];
+                }
             }
         }
-        if !finite {
+        let gram = if r == 6 {
+            full
+        } else {
+            let mut gram: Square = [[0.0; 6]; 6];
+            for a in 0..r {
+                for b in 0..r {
+                    gram[a][b] = full[self.index[a]][self.index[b]];
+                }
+            }
+            gram
+        };
+        // A NaN or ∞ anywhere in J reaches every diagonal entry it touches.
+        if !(0..r).all(|a| gram[a][a].is_finite()) {
             return self.report;
         }
         match self.method {
@@ -293,14 +296,7 @@ impl RowInverse {
             self.report.smallest_singular_value = residual_pivot.sqrt();
         } else {
             let refine_below = 1e-6 * largest_diagonal;
-            let mut permuted: Square = [[0.0; 6]; 6];
-            for p in 0..r {
-                for q in 0..r {
-                    permuted[p][q] = gram[self.permutation[p]][self.permutation[q]];
-                }
-            }
-            self.report.smallest_singular_value =
-                self.smallest_eigenvalue(&permuted, refine_below).sqrt();
+            self.report.smallest_singular_value = self.smallest_eigenvalue(refine_below).sqrt();
         }
         self.report.rank = k as u8;
         self.valid = true;
@@ -324,9 +320,7 @@ impl RowInverse {
         ) {
             return;
         }
-        let sigma_min = self
-            .smallest_eigenvalue(gram, 4.0 * threshold * threshold)
-            .sqrt();
+        let sigma_min = self.smallest_eigenvalue(4.0 * threshold * threshold).sqrt();
         let damping_sq = if sigma_min < threshold {
             let ratio = sigma_min / threshold;
             max_damping * max_damping * (1.0 - ratio * ratio)
@@ -355,18 +349,23 @@ impl RowInverse {
         self.valid = true;
     }
 
-    /// λ_min of the Gram matrix (in the factor's pivot order) by inverse iteration with the current full-rank factor,
-    /// warm-started from the previous direction: one step, and two more when the estimate falls below
-    /// `refine_below` (where the value matters). Returns the Rayleigh quotient (≥ λ_min; exact when
-    /// converged). Between control steps the warm start carries the iteration on, so the estimate
-    /// tracks a slowly varying Jacobian closely.
-    fn smallest_eigenvalue(&mut self, gram: &Square, refine_below: f64) -> f64 {
+    /// λ_min of the Gram matrix by inverse iteration with the current full-rank factor, warm-started
+    /// from the previous direction: one step, and two more when the estimate falls below
+    /// `refine_below` (where the value matters). With `‖x‖ = 1` and `y = G⁻¹x` the estimate `1/‖y‖`
+    /// is an upper bound on λ_min, exact once x is the smallest eigenvector; between control steps the
+    /// warm start carries the iteration on, so the estimate tracks a slowly varying Jacobian closely.
+    fn smallest_eigenvalue(&mut self, refine_below: f64) -> f64 {
         let r = self.r;
         let mut x = self.smallest_direction;
-        let norm = (0..r).map(|i| x[i] * x[i]).sum::<f64>().sqrt();
+        let mut norm = (0..r).map(|i| x[i] * x[i]).sum::<f64>().sqrt();
         if !(norm > 1e-6 && norm.is_finite()) {
             x = [1.0; 6];
+            norm = (r as f64).sqrt();
         }
+        for v in x.iter_mut().take(r) {
+            *v /= norm;
+        }
+        // With ‖x‖ = 1 and y = G⁻¹x, 1/‖y‖ ≥ λ_min, with equality once x is the smallest eigenvector.
         let mut estimate = f64::INFINITY;
         for iteration in 0..3 {
             if iteration == 1 && estimate >= refine_below {
@@ -377,11 +376,11 @@ impl RowInverse {
             if !(norm.is_finite() && norm > 0.0) {
                 return 0.0;
             }
+            let inverse = 1.0 / norm;
             for v in x.iter_mut().take(r) {
-                *v /= norm;
+                *v *= inverse;
             }
-            let q = rayleigh(gram, r, &x);
-            estimate = q.max(0.0);
+            estimate = inverse;
         }
         self.smallest_direction = x;
         estimate
@@ -490,56 +489,38 @@ fn cholesky_n<const N: usize>(
     l: &mut Square,
     inverse_diagonal: &mut [f64; 6],
 ) -> bool {
-    // Only the lower triangle is written and read.
+    // Right-looking LDLᵀ first: the dependency chain from one pivot to the next is one division and
+    // two multiply-adds (no square root), which is what bounds the time of a 6×6 factorisation.
+    let mut w = *a;
+    let mut d = [0.0f64; 6];
+    let mut inverse_d = [0.0f64; 6];
     for k in 0..N {
-        // Column k: the diagonal first, then the entries below it (right-looking order keeps the
-        // updates of different rows independent).
-        let mut d = a[k][k] + shift;
-        for m in 0..k {
-            d -= l[k][m] * l[k][m];
-        }
-        if !(d > 0.0 && d.is_finite()) {
+        let dk = w[k][k] + shift;
+        if !(dk > 0.0 && dk.is_finite()) {
             return false;
         }
-        let d = d.sqrt();
-        let inv = 1.0 / d;
-        l[k][k] = d;
-        inverse_diagonal[k] = inv;
+        let inv = 1.0 / dk;
+        d[k] = dk;
+        inverse_d[k] = inv;
         for i in k + 1..N {
-            let mut sum = a[i][k];
-            for m in 0..k {
-                sum -= l[i][m] * l[k][m];
+            l[i][k] = w[i][k] * inv;
+        }
+        for i in k + 1..N {
+            for m in k + 1..=i {
+                w[i][m] -= l[i][k] * w[m][k];
             }
-            l[i][k] = sum * inv;
+        }
+    }
+    // Then L·D^½, with all square roots independent of each other.
+    for k in 0..N {
+        let s = d[k].sqrt();
+        l[k][k] = s;
+        inverse_diagonal[k] = inverse_d[k].sqrt();
+        for i in k + 1..N {
+            l[i][k] *= s;
         }
     }
     true
-}
-
-/// `xᵀ·G·x` over the leading n×n block.
-fn rayleigh(g: &Square, n: usize, x: &[f64; 6]) -> f64 {
-    match n {
-        6 => rayleigh_n::<6>(g, x),
-        5 => rayleigh_n::<5>(g, x),
-        4 => rayleigh_n::<4>(g, x),
-        3 => rayleigh_n::<3>(g, x),
-        2 => rayleigh_n::<2>(g, x),
-        1 => rayleigh_n::<1>(g, x),
-        _ => 0.0,
-    }
-}
-
-#[inline(always)]
-fn rayleigh_n<const N: usize>(g: &Square, x: &[f64; 6]) -> f64 {
-    let mut q = 0.0;
-    for a in 0..N {
-        let mut s = 0.0;
-        for b in 0..N {
-            s += g[a][b] * x[b];
-        }
-        q += x[a] * s;
-    }
-    q
 }
 
 /// Solves `L·Lᵀ·x = y` in place (n×n lower-triangular L with reciprocal diagonal).
@@ -693,7 +674,8 @@ mod tests {
             // Inverse iteration converges fastest where damping matters (σ_min ≪ the others); far
             // from it, one step gives an upper bound, enough to know that no damping is due.
             if s < threshold {
-                assert!((rep.smallest_singular_value - s).abs() <= 1e-9, "{rep:?}");
+                // (up to the square root of the 1e-14 regularisation at s = 0)
+                assert!((rep.smallest_singular_value - s).abs() <= 1e-6, "{rep:?}");
             } else {
                 assert!(rep.smallest_singular_value >= s - 1e-12, "{rep:?}");
             }
