@@ -100,7 +100,11 @@ pub struct InverseReport {
     /// The numerical rank: singular values above the tolerance (exact) or above `1e-9·σ_max`
     /// (damped).
     pub rank: u8,
-    /// The smallest singular value of J over the selected rows (an estimate with the damped method).
+    /// σ_min of J over the selected rows. Where it matters it is computed (inverse iteration, to
+    /// about 1e-9 near a singularity): below twice the damping threshold (damped method) or below
+    /// `1e-3·σ̂_max` (exact method). Elsewhere it is the guaranteed lower bound
+    /// `√(det G·((r − 1)/tr G)^(r−1))`, which is cheaper and says the same: far from a singularity.
+    /// At a rank deficiency (exact method) it is the square root of the first dropped pivot.
     pub smallest_singular_value: f64,
     /// The damping λ applied (0 with the exact method or away from singularities).
     pub damping: f64,
@@ -296,7 +300,13 @@ impl RowInverse {
             self.report.smallest_singular_value = residual_pivot.sqrt();
         } else {
             let refine_below = 1e-6 * largest_diagonal;
-            self.report.smallest_singular_value = self.smallest_eigenvalue(refine_below).sqrt();
+            let trace: f64 = (0..r).map(|i| gram[i][i]).sum();
+            let bound = self.smallest_eigenvalue_bound(trace);
+            self.report.smallest_singular_value = if bound >= refine_below {
+                bound.sqrt()
+            } else {
+                self.smallest_eigenvalue(gram, refine_below).sqrt()
+            };
         }
         self.report.rank = k as u8;
         self.valid = true;
@@ -320,7 +330,15 @@ impl RowInverse {
         ) {
             return;
         }
-        let sigma_min = self.smallest_eigenvalue(4.0 * threshold * threshold).sqrt();
+        // Far from a singularity a bound from the factor proves that no damping is due, and the
+        // inverse iteration is skipped.
+        let bound = self.smallest_eigenvalue_bound(trace);
+        let sigma_min = if bound >= threshold * threshold {
+            bound.sqrt()
+        } else {
+            self.smallest_eigenvalue(gram, 4.0 * threshold * threshold)
+                .sqrt()
+        };
         let damping_sq = if sigma_min < threshold {
             let ratio = sigma_min / threshold;
             max_damping * max_damping * (1.0 - ratio * ratio)
@@ -349,12 +367,35 @@ impl RowInverse {
         self.valid = true;
     }
 
+    /// A lower bound on λ_min of the (full-rank) Gram matrix from its Cholesky factor:
+    /// `λ_min ≥ det G·((r − 1)/tr G)^(r−1)`, since the other r − 1 eigenvalues have a product of at
+    /// most `((tr G)/(r − 1))^(r−1)` (arithmetic-geometric means) and `det G = Π l_kk²`. Exact for
+    /// r = 1; within a modest factor of λ_min when the singular values are of one order.
+    fn smallest_eigenvalue_bound(&self, trace: f64) -> f64 {
+        let r = self.r;
+        let det: f64 = (0..r).map(|k| self.l[k][k] * self.l[k][k]).product();
+        if r == 1 {
+            return det;
+        }
+        let base = (r - 1) as f64 / trace;
+        let mut scale = 1.0;
+        for _ in 0..r - 1 {
+            scale *= base;
+        }
+        let bound = det * scale;
+        if bound.is_finite() {
+            bound.max(0.0)
+        } else {
+            0.0
+        }
+    }
+
     /// λ_min of the Gram matrix by inverse iteration with the current full-rank factor, warm-started
-    /// from the previous direction: one step, and two more when the estimate falls below
-    /// `refine_below` (where the value matters). With `‖x‖ = 1` and `y = G⁻¹x` the estimate `1/‖y‖`
-    /// is an upper bound on λ_min, exact once x is the smallest eigenvector; between control steps the
-    /// warm start carries the iteration on, so the estimate tracks a slowly varying Jacobian closely.
-    fn smallest_eigenvalue(&mut self, refine_below: f64) -> f64 {
+    /// from the previous direction. One step gives `1/‖G⁻¹x‖` (‖x‖ = 1), an upper bound on λ_min;
+    /// when that falls below `refine_below` (where the value matters), two more steps and the
+    /// Rayleigh quotient follow (error of order (λ_min/λ_next)⁶). Between control steps the warm
+    /// start carries the iteration on, so the estimate tracks a slowly varying Jacobian closely.
+    fn smallest_eigenvalue(&mut self, gram: &Square, refine_below: f64) -> f64 {
         let r = self.r;
         let mut x = self.smallest_direction;
         let mut norm = (0..r).map(|i| x[i] * x[i]).sum::<f64>().sqrt();
@@ -365,11 +406,11 @@ impl RowInverse {
         for v in x.iter_mut().take(r) {
             *v /= norm;
         }
-        // With ‖x‖ = 1 and y = G⁻¹x, 1/‖y‖ ≥ λ_min, with equality once x is the smallest eigenvector.
         let mut estimate = f64::INFINITY;
         for iteration in 0..3 {
             if iteration == 1 && estimate >= refine_below {
-                break;
+                self.smallest_direction = x;
+                return estimate;
             }
             triangular_solve(&self.l, &self.inverse_diagonal, r, &mut x);
             let norm = (0..r).map(|i| x[i] * x[i]).sum::<f64>().sqrt();
@@ -383,7 +424,17 @@ impl RowInverse {
             estimate = inverse;
         }
         self.smallest_direction = x;
-        estimate
+        // The Rayleigh quotient xᵀGx (pivot order) of the refined direction.
+        let mut q = 0.0;
+        for a in 0..r {
+            let row = &gram[self.permutation[a]];
+            let mut s = 0.0;
+            for b in 0..r {
+                s += row[self.permutation[b]] * x[b];
+            }
+            q += x[a] * s;
+        }
+        q.max(0.0)
     }
 
     /// `G⁺·y` (exact) or `(G + λ²I)⁻¹·y` (damped), in place; unselected rows give 0.
@@ -671,13 +722,14 @@ mod tests {
             j[(2, 2)] = s;
             let mut inv = RowInverse::new(method);
             let rep = inv.factor(&j, Components::POSITION);
-            // Inverse iteration converges fastest where damping matters (σ_min ≪ the others); far
-            // from it, one step gives an upper bound, enough to know that no damping is due.
+            // Where damping matters σ_min is computed (to the square root of the 1e-14
+            // regularisation at s = 0); far from it the report is a lower bound that proves no
+            // damping is due.
             if s < threshold {
-                // (up to the square root of the 1e-14 regularisation at s = 0)
                 assert!((rep.smallest_singular_value - s).abs() <= 1e-6, "{rep:?}");
             } else {
-                assert!(rep.smallest_singular_value >= s - 1e-12, "{rep:?}");
+                let sigma = rep.smallest_singular_value;
+                assert!(sigma <= s + 1e-9 && sigma >= threshold - 1e-9, "{rep:?}");
             }
             let expect = if s < threshold {
                 max_damping * (1.0 - (s / threshold).powi(2)).sqrt()
