@@ -31,27 +31,8 @@ fn write_run(dir: &Path, activation: &str, jumps: bool) {
         cols.extend((1..=3).map(|i| format!("{p}{i}")));
     }
     cols.extend(["w_a2".into(), "dqplus_a2".into()]);
-    for c in [
-        "rel_pos_err_m",
-        "rel_ori_err_rad",
-        "path_err_m",
-        "a_ori_err_rad",
-        "a_des_x",
-        "a_des_y",
-        "a_des_z",
-        "a_x",
-        "a_y",
-        "a_z",
-        "b_des_x",
-        "b_des_y",
-        "b_des_z",
-        "b_x",
-        "b_y",
-        "b_z",
-        "critical",
-    ] {
-        cols.push(c.into());
-    }
+    // The log's own trailing columns: the fixture follows the writer.
+    cols.extend(dualarm::sim::log::TRAILING_COLUMNS.iter().map(|c| c.to_string()));
     let mut log = cols.join(",") + "\n";
     for k in 0..=300 {
         let t = k as f64 * 0.01;

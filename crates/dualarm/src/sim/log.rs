@@ -21,6 +21,27 @@ use std::io::{self, Write};
 use crate::scenario::Scenario;
 use crate::sim::Simulation;
 
+/// The columns after the per-joint ones, in order (see the module docs).
+pub const TRAILING_COLUMNS: [&str; 17] = [
+    "rel_pos_err_m",
+    "rel_ori_err_rad",
+    "path_err_m",
+    "a_ori_err_rad",
+    "a_des_x",
+    "a_des_y",
+    "a_des_z",
+    "a_x",
+    "a_y",
+    "a_z",
+    "b_des_x",
+    "b_des_y",
+    "b_des_z",
+    "b_x",
+    "b_y",
+    "b_z",
+    "critical",
+];
+
 /// A CSV log writer over any [`Write`] (wrap files in a `BufWriter`).
 pub struct CsvLog<W: Write> {
     out: W,
@@ -109,27 +130,7 @@ pub fn header(scenario: &Scenario) -> String {
         cols.push(format!("w_{}{}", j.arm.name(), j.joint));
         cols.push(format!("dqplus_{}{}", j.arm.name(), j.joint));
     }
-    for c in [
-        "rel_pos_err_m",
-        "rel_ori_err_rad",
-        "path_err_m",
-        "a_ori_err_rad",
-        "a_des_x",
-        "a_des_y",
-        "a_des_z",
-        "a_x",
-        "a_y",
-        "a_z",
-        "b_des_x",
-        "b_des_y",
-        "b_des_z",
-        "b_x",
-        "b_y",
-        "b_z",
-        "critical",
-    ] {
-        cols.push(c.into());
-    }
+    cols.extend(TRAILING_COLUMNS.iter().map(|c| c.to_string()));
     let mut line = cols.join(",");
     line.push('\n');
     line
