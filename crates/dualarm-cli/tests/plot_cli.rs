@@ -62,7 +62,11 @@ fn header(f: &Fixture) -> Vec<String> {
         cols.push(format!("dqplus_{arm}{j}"));
     }
     // The log's own trailing columns: the fixture follows the writer.
-    cols.extend(dualarm::sim::log::TRAILING_COLUMNS.iter().map(|c| c.to_string()));
+    cols.extend(
+        dualarm::sim::log::TRAILING_COLUMNS
+            .iter()
+            .map(|c| c.to_string()),
+    );
     cols
 }
 

@@ -32,7 +32,11 @@ fn write_run(dir: &Path, activation: &str, jumps: bool) {
     }
     cols.extend(["w_a2".into(), "dqplus_a2".into()]);
     // The log's own trailing columns: the fixture follows the writer.
-    cols.extend(dualarm::sim::log::TRAILING_COLUMNS.iter().map(|c| c.to_string()));
+    cols.extend(
+        dualarm::sim::log::TRAILING_COLUMNS
+            .iter()
+            .map(|c| c.to_string()),
+    );
     let mut log = cols.join(",") + "\n";
     for k in 0..=300 {
         let t = k as f64 * 0.01;
