@@ -1,6 +1,6 @@
 //! The scenario file as written: a closed serde schema (`deny_unknown_fields` on every struct and on
 //! every variant of the tagged enums), read by [`crate::files::from_toml_str`] and turned into typed
-//! objects by [`super::build`]. Nothing here is checked beyond its type; every value is validated in
+//! objects by the private `build` module. Nothing here is checked beyond its type; every value is validated in
 //! `build`, with the key path in the message. `docs/scenarios.md` documents every key.
 
 use serde::de::{self, Deserializer, SeqAccess, Visitor};
