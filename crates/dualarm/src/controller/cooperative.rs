@@ -109,10 +109,11 @@ pub struct Controller {
     promotion: Promotion,
     redundancy: RedundancyAnalysis,
     hierarchy: Hierarchy,
-    /// `[J_A 0]` in the world frame, 6×n.
+    /// `[J_A 0]` in the world frame, 6×n. Its first n_a columns, J_A (world), also serve for P_A in
+    /// the paper's form (the zero columns add nothing to the Gram matrix and are never read by the
+    /// n_a-long projection).
     arm_a_task_jacobian: Matrix6xX<f64>,
-    /// J_A (world), 6×n_a, and J_B (world), 6×n_b: for P_A, P_B in the paper's form.
-    arm_a_world_jacobian: Matrix6xX<f64>,
+    /// J_B (world), 6×n_b: for P_B in the paper's form.
     arm_b_world_jacobian: Matrix6xX<f64>,
     arm_a_inverse: RowInverse,
     arm_b_inverse: RowInverse,
@@ -155,7 +156,6 @@ impl Controller {
             promotion,
             redundancy,
             arm_a_task_jacobian: Matrix6xX::zeros(n),
-            arm_a_world_jacobian: Matrix6xX::zeros(n_a),
             arm_b_world_jacobian: Matrix6xX::zeros(n_b),
             limits,
             weights: vec![0.0; n],
@@ -240,14 +240,9 @@ impl Controller {
         rotate_jacobian(
             self.arms.a.world_from_base.rotation.matrix(),
             self.data.a.jacobian_in_base(),
-            &mut self.arm_a_world_jacobian,
+            &mut self.arm_a_task_jacobian,
             0,
         );
-        for c in 0..n_a {
-            self.arm_a_task_jacobian
-                .column_mut(c)
-                .copy_from(&self.arm_a_world_jacobian.column(c));
-        }
 
         // Level 3: q̇⁺ = H·W·(q_T − q) (eq. 13-14).
         for i in 0..n {
@@ -282,9 +277,9 @@ impl Controller {
                 // P_AB on the non-promoted parts, then added at level 2 (inside P_R), as eq. (16).
                 if !promoted[0] {
                     self.arm_a_inverse
-                        .factor(&self.arm_a_world_jacobian, cfg.arm_a_components);
+                        .factor(&self.arm_a_task_jacobian, cfg.arm_a_components);
                     self.arm_a_inverse
-                        .project(&self.arm_a_world_jacobian, &mut self.lower_part[..n_a]);
+                        .project(&self.arm_a_task_jacobian, &mut self.lower_part[..n_a]);
                 }
                 if !promoted[1] {
                     rotate_jacobian(

@@ -196,26 +196,16 @@ impl RowInverse {
         }
         // G = J·Jᵀ of the full columns (a fixed 6×6: the compiler unrolls and vectorises it), then
         // compressed to the selected rows.
-        let mut full: Square = [[0.0; 6]; 6];
-        for col in j.as_slice().chunks_exact(6) {
-            for a in 0..6 {
-                let ca = col[a];
-                for b in 0..6 {
-                    full[a][b] += ca * col[b];
+        let mut gram = gram_of_columns(j.as_slice());
+        if r < 6 {
+            // In place: index[a] ≥ a and index[b] ≥ b, so in row-major order every entry is read
+            // before it is overwritten.
+            for a in 0..r {
+                for b in 0..r {
+                    gram[a][b] = gram[self.index[a]][self.index[b]];
                 }
             }
         }
-        let gram = if r == 6 {
-            full
-        } else {
-            let mut gram: Square = [[0.0; 6]; 6];
-            for a in 0..r {
-                for b in 0..r {
-                    gram[a][b] = full[self.index[a]][self.index[b]];
-                }
-            }
-            gram
-        };
         // A NaN or ∞ anywhere in J reaches every diagonal entry it touches.
         if !(0..r).all(|a| gram[a][a].is_finite()) {
             return self.report;
@@ -512,6 +502,58 @@ impl RowInverse {
     }
 }
 
+/// `G = J·Jᵀ` (6×6) of a column-major 6×c matrix given as its columns, `6·c` values.
+///
+/// Only the blocks on and above the diagonal, in pairs of entries, are accumulated: rows 0-1 against
+/// columns 0-5, rows 2-3 against 2-5, rows 4-5 against 4-5 (12 pairs, 24 products per column instead
+/// of 36, and few enough accumulators to stay in registers); the rest is mirrored.
+#[inline]
+fn gram_of_columns(columns: &[f64]) -> Square {
+    let mut top = [[0.0f64; 2]; 6]; // rows 0, 1 × column pairs 01, 23, 45
+    let mut middle = [[0.0f64; 2]; 4]; // rows 2, 3 × column pairs 23, 45
+    let mut bottom = [[0.0f64; 2]; 2]; // rows 4, 5 × column pair 45
+    for col in columns.chunks_exact(6) {
+        let pairs = [[col[0], col[1]], [col[2], col[3]], [col[4], col[5]]];
+        for a in 0..2 {
+            for p in 0..3 {
+                for l in 0..2 {
+                    top[3 * a + p][l] += col[a] * pairs[p][l];
+                }
+            }
+        }
+        for a in 0..2 {
+            for p in 0..2 {
+                for l in 0..2 {
+                    middle[2 * a + p][l] += col[2 + a] * pairs[1 + p][l];
+                }
+            }
+        }
+        for a in 0..2 {
+            for l in 0..2 {
+                bottom[a][l] += col[4 + a] * pairs[2][l];
+            }
+        }
+    }
+    let mut g: Square = [[0.0; 6]; 6];
+    for a in 0..2 {
+        for b in 0..6 {
+            g[a][b] = top[3 * a + b / 2][b % 2];
+        }
+        for b in 2..6 {
+            g[2 + a][b] = middle[2 * a + (b - 2) / 2][b % 2];
+        }
+        for b in 4..6 {
+            g[4 + a][b] = bottom[a][b % 2];
+        }
+    }
+    for a in 0..6 {
+        for b in 0..a {
+            g[a][b] = g[b][a];
+        }
+    }
+    g
+}
+
 /// Cholesky factor of `a + shift·I` (n×n, n ≤ 6) into `l` with reciprocal diagonal; false if not
 /// positive definite.
 fn cholesky(
@@ -540,26 +582,28 @@ fn cholesky_n<const N: usize>(
     l: &mut Square,
     inverse_diagonal: &mut [f64; 6],
 ) -> bool {
-    // Right-looking LDLᵀ first: the dependency chain from one pivot to the next is one division and
-    // two multiply-adds (no square root), which is what bounds the time of a 6×6 factorisation.
+    // Right-looking LDLᵀ first: the dependency chain from one pivot to the next is one division, one
+    // multiplication and one subtraction (no square root; the products w_ik·w_mk do not wait for
+    // the pivot), which is what bounds the time of a 6×6 factorisation.
     let mut w = *a;
     let mut d = [0.0f64; 6];
     let mut inverse_d = [0.0f64; 6];
     for k in 0..N {
         let dk = w[k][k] + shift;
-        if !(dk > 0.0 && dk.is_finite()) {
+        // Positive and finite (NaN fails both comparisons).
+        if !(dk > 0.0 && dk < f64::INFINITY) {
             return false;
         }
         let inv = 1.0 / dk;
         d[k] = dk;
         inverse_d[k] = inv;
         for i in k + 1..N {
-            l[i][k] = w[i][k] * inv;
+            for m in k + 1..=i {
+                w[i][m] -= (w[i][k] * w[m][k]) * inv;
+            }
         }
         for i in k + 1..N {
-            for m in k + 1..=i {
-                w[i][m] -= l[i][k] * w[m][k];
-            }
+            l[i][k] = w[i][k] * inv;
         }
     }
     // Then L·D^½, with all square roots independent of each other.
