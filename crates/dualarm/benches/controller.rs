@@ -55,6 +55,11 @@ fn experiment(form: HierarchyForm, inverse: InverseMethod) -> Setup {
 
 #[allow(clippy::approx_constant)] // 3.14 is Table 1's limit, not π
 fn planar(form: HierarchyForm, inverse: InverseMethod) -> Setup {
+    planar_at(form, inverse, &[0.3, 1.2, -0.6])
+}
+
+#[allow(clippy::approx_constant)] // 3.14 is Table 1's limit, not π
+fn planar_at(form: HierarchyForm, inverse: InverseMethod, q_a: &[f64]) -> Setup {
     let arms = DualArm {
         a: Arm {
             model: model("planar3r.toml"),
@@ -71,7 +76,7 @@ fn planar(form: HierarchyForm, inverse: InverseMethod) -> Setup {
     config.arm_a_components = dualarm::spatial::Components::PLANAR_POSITION;
     config.joint_limits_a[1] = Some(JointLimit::symmetric_band(-1.7, 3.14, 0.2, 20.0));
     config.joint_limits_b[0] = Some(JointLimit::symmetric_band(-0.7, 3.14, 0.2, 20.0));
-    setup(arms, config, &[0.3, 1.2, -0.6], &[0.4, -1.0, 0.3])
+    setup(arms, config, q_a, &[0.4, -1.0, 0.3])
 }
 
 fn setup(arms: DualArm, config: ControllerConfig, q_a: &[f64], q_b: &[f64]) -> Setup {
@@ -142,4 +147,21 @@ fn planar_damped_paper(bencher: divan::Bencher) {
 #[divan::bench]
 fn planar_exact_exact_form(bencher: divan::Bencher) {
     run(bencher, planar(HierarchyForm::Exact, InverseMethod::EXACT));
+}
+
+/// Arm A almost stretched (q_A2 = 0.02 rad): its task Jacobian is near singular, so the damped
+/// inverse takes its damped path (second factorisation, refined σ_min) in every step.
+#[divan::bench]
+fn planar_damped_paper_near_singular(bencher: divan::Bencher) {
+    let mut s = planar_at(
+        HierarchyForm::Paper,
+        InverseMethod::DAMPED,
+        &[0.3, 0.02, 0.0],
+    );
+    let status = s.controller.step(&s.q_a, &s.q_b, &s.reference, &mut s.out);
+    assert!(
+        status.arm_a.inverse.damping > 0.0,
+        "not near a singularity: {status:?}"
+    );
+    run(bencher, s);
 }
