@@ -29,7 +29,8 @@ enum Command {
     Relative(kinematics::RelativeArgs),
     /// Run a scenario file: writes DIR/log.csv and DIR/summary.json.
     Run(run::RunArgs),
-    /// Run every shipped paper scenario and write DIR/results.md with each claim checked.
+    /// Run every shipped paper scenario: DIR/results.md (each claim checked), results.json and the
+    /// self-contained report.html.
     Reproduce(reproduce::ReproduceArgs),
     /// Figures of a run (SVG and PNG) from DIR/log.csv and DIR/summary.json; or, with --report,
     /// the self-contained report.html of a reproduce directory.
