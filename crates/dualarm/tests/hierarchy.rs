@@ -227,3 +227,50 @@ fn controller_meets_the_relative_task_whatever_the_lower_levels_ask() {
     }
     assert!(checked > 300, "only {checked} of 360 steps were undamped");
 }
+
+#[test]
+fn project_below_lands_in_the_null_space_of_the_levels_above() {
+    let mut rng = Lcg(15);
+    let n = 13;
+    let j1 = random_matrix(n, &mut rng);
+    let j2 = random_matrix(n, &mut rng);
+    let (v1, v2) = (random_vector(&mut rng), random_vector(&mut rng));
+    let levels = [
+        Level {
+            jacobian: &j1,
+            rows: Components::ALL,
+            desired: &v1,
+            joint_velocity: None,
+        },
+        Level {
+            jacobian: &j2,
+            rows: Components::PLANAR,
+            desired: &v2,
+            joint_velocity: None,
+        },
+    ];
+    for form in [HierarchyForm::Paper, HierarchyForm::Exact] {
+        let mut h = Hierarchy::new(n, 2, form, InverseMethod::EXACT);
+        let mut q = vec![0.0; n];
+        h.solve(&levels, None, &mut q);
+        let x: Vec<f64> = (0..n).map(|_| rng.range(-1.0, 1.0)).collect();
+        // Below level 1, in both forms: J₁·x' = 0.
+        let mut below_one = x.clone();
+        h.project_below(&levels, 1, &mut below_one);
+        assert!(residual(&j1, Components::ALL, &below_one, &Vector6::zeros()) < 1e-10);
+        // Below level 2 in the exact form: both J₁·x' = 0 and J₂·x' = 0.
+        let mut below_two = x.clone();
+        h.project_below(&levels, 2, &mut below_two);
+        assert!(
+            residual(&j1, Components::ALL, &below_two, &Vector6::zeros()) < 1e-10,
+            "{form:?}"
+        );
+        if form == HierarchyForm::Exact {
+            assert!(residual(&j2, Components::PLANAR, &below_two, &Vector6::zeros()) < 1e-10);
+        }
+        assert!(
+            below_two.iter().zip(&x).any(|(a, b)| (a - b).abs() > 1e-3),
+            "nothing was projected"
+        );
+    }
+}
