@@ -63,7 +63,9 @@ pub struct LevelReport {
     pub inverse: InverseReport,
     /// `‖J_i·q̇ − v_i‖` over the level's rows, for the final q̇ (task-space units).
     pub residual: f64,
-    /// Whether the level is met up to `1e-6·(1 + ‖v_i‖)`.
+    /// Whether the level is met up to `1e-6·(1 + ‖v_i‖)`. In the paper's form a lower level is in
+    /// general not met exactly even when it is feasible (its residual is the form's lag); in the
+    /// exact form `false` means the level conflicts with the ones above or is singular.
     pub met: bool,
 }
 
