@@ -1,9 +1,10 @@
 //! The report in a real browser: `report.html` of a reproduce-like directory opens in headless
 //! Chromium (Debian's `chromium`) without console errors, and its screenshot is not blank.
 //!
-//! Kept apart from `plot_cli.rs` so that the rest of the suite runs without a browser. Without
-//! Chromium this test fails and says how to install it, unless `DUALARM_SKIP_BROWSER=1` (then it
-//! prints that it skipped). CI installs Chromium (`.ci/run`).
+//! Kept apart from `plot_cli.rs` so that the rest of the suite runs without a browser. Under CI
+//! (`CI` set; `.ci/run` installs Chromium) a missing browser is a failure. Elsewhere, so that
+//! `cargo test --workspace` works on a fresh machine, the test says loudly that it skipped and how
+//! to install Chromium, unless `DUALARM_REQUIRE_BROWSER=1` makes it fail there too.
 
 use std::io::Read;
 use std::path::{Path, PathBuf};
@@ -155,15 +156,16 @@ fn screenshot_facts(path: &Path) -> (u32, u32, usize, f64) {
 #[test]
 fn the_report_opens_in_headless_chromium_without_console_errors_and_is_not_blank() {
     let Some(browser) = chromium() else {
-        if std::env::var("DUALARM_SKIP_BROWSER").as_deref() == Ok("1") {
-            eprintln!("skipped: no Chromium (/usr/bin/chromium) and DUALARM_SKIP_BROWSER=1");
+        let required = std::env::var_os("CI").is_some()
+            || std::env::var("DUALARM_REQUIRE_BROWSER").as_deref() == Ok("1");
+        let how = "install Debian's package (apt-get update && apt-get install -y chromium)";
+        if !required {
+            eprintln!(
+                "SKIPPED: no headless Chromium (/usr/bin/chromium) to check report.html: {how}"
+            );
             return;
         }
-        panic!(
-            "headless Chromium is needed to check report.html: install Debian's package \
-             (apt-get update && apt-get install -y chromium), or set DUALARM_SKIP_BROWSER=1 \
-             to skip this test"
-        );
+        panic!("headless Chromium is needed to check report.html: {how}");
     };
     let tmp = tempfile::tempdir().unwrap();
     let out_dir = tmp.path().join("reproduce");
