@@ -14,17 +14,18 @@
 //! directions below the tolerance dropped. For positive semi-definite matrices of this size
 //! pivoted Cholesky reveals the rank as reliably as an SVD (Higham, *Accuracy and Stability of
 //! Numerical Algorithms*, ch. 10) at the cost of a plain Cholesky. Working on `G` squares the
-//! condition number, so singular values below about `1e-8·σ_max` cannot be told from zero: the
-//! default relative tolerance is `1e-6`, far above that. The smallest singular value reported is
-//! the inverse-iteration estimate at full rank, and the square root of the first dropped pivot
-//! otherwise.
+//! condition number, so singular values below about `1e-8·σ_max` cannot be told from zero, and one
+//! just above the default relative tolerance `1e-6` is inverted to about `1e-4` relative accuracy
+//! (the projector is idempotent to about that): raise the tolerance where that matters. The
+//! smallest singular value reported is described at [`InverseReport::smallest_singular_value`].
 //!
 //! The **damped** (singularity-robust) inverse follows Nakamura-Hanafusa and Chiaverini: no damping
 //! while the smallest singular value σ_min stays above a threshold ε, and
 //! `λ² = λ_max²·(1 − (σ_min/ε)²)` below it, so the damping rises smoothly (C¹ in σ_min) from 0 at ε to
-//! λ_max at a singularity. σ_min is estimated by inverse iteration on the Cholesky factor of `G`,
-//! warm-started from the previous step's direction; it converges fastest exactly where damping
-//! matters (σ_min ≪ the next singular value).
+//! λ_max at a singularity. Far from singularities a lower bound from the Cholesky factor (det and
+//! trace, or `σ_min ≥ 1/√tr(G⁻¹)`, within √r of σ_min) proves that no damping is due; below it σ_min is computed by
+//! inverse iteration on the factor from two starts (the previous step's direction and a fixed
+//! one), so that a direction that has just become singular is not missed.
 
 // Index loops mirror the matrix formulas (rows, columns, pivots) and are kept as written.
 #![allow(clippy::needless_range_loop)]
@@ -97,14 +98,16 @@ impl InverseMethod {
 pub struct InverseReport {
     /// The task dimension r (selected rows).
     pub rows: u8,
-    /// The numerical rank: singular values above the tolerance (exact) or above `1e-9·σ_max`
-    /// (damped).
+    /// The numerical rank: the pivots of the rank-revealing factorisation above the tolerance
+    /// (exact), or the Cholesky pivots of G above `(1e-9·σ̂_max)²` (damped; σ̂_max² = tr G).
     pub rank: u8,
-    /// σ_min of J over the selected rows. Where it matters it is computed (inverse iteration, to
-    /// about 1e-9 near a singularity): below twice the damping threshold (damped method) or below
-    /// `1e-3·σ̂_max` (exact method). Elsewhere it is the guaranteed lower bound
-    /// `√(det G·((r − 1)/tr G)^(r−1))`, which is cheaper and says the same: far from a singularity.
-    /// At a rank deficiency (exact method) it is the square root of the first dropped pivot.
+    /// σ_min of J over the selected rows. Where it matters it is computed by inverse iteration
+    /// (from the warm start and from a fixed start, to about 1e-9 near a singularity): when the
+    /// cheap bound below is under the damping threshold ε (damped method) or under `1e-3·σ̂_max`
+    /// (exact method). Elsewhere it is a guaranteed lower bound (from det and trace of G, or
+    /// `1/√tr(G⁻¹)`, within √r of σ_min),
+    /// which proves that no damping is due. At a rank deficiency (exact method) it is the square root
+    /// of the first dropped pivot.
     pub smallest_singular_value: f64,
     /// The damping λ applied (0 with the exact method or away from singularities).
     pub damping: f64,
@@ -291,11 +294,11 @@ impl RowInverse {
         } else {
             let refine_below = 1e-6 * largest_diagonal;
             let trace: f64 = (0..r).map(|i| gram[i][i]).sum();
-            let bound = self.smallest_eigenvalue_bound(trace);
+            let bound = self.smallest_eigenvalue_bound(trace, 0.0, refine_below);
             self.report.smallest_singular_value = if bound >= refine_below {
                 bound.sqrt()
             } else {
-                self.smallest_eigenvalue(gram, refine_below).sqrt()
+                self.smallest_eigenvalue(gram).sqrt()
             };
         }
         self.report.rank = k as u8;
@@ -309,8 +312,12 @@ impl RowInverse {
         }
         self.k = r;
         let trace: f64 = (0..r).map(|i| gram[i][i]).sum();
+        if trace.is_nan() || trace <= 1e-200 {
+            // An all-zero task: J⁺ = 0 and P = I (the factor stays invalid, which does exactly that).
+            return;
+        }
         // A tiny regularisation keeps the factor defined at exact singularities.
-        let regularisation = 1e-14 * trace.max(1e-300);
+        let regularisation = 1e-14 * trace;
         if !cholesky(
             gram,
             r,
@@ -320,14 +327,20 @@ impl RowInverse {
         ) {
             return;
         }
+        // The numerical rank from the pivots of G (before any damping).
+        let sigma_max_sq = trace; // ≥ σ_max²
+        let rank_floor = 1e-18 * sigma_max_sq;
+        self.report.rank = (0..r)
+            .filter(|&k| self.l[k][k] * self.l[k][k] > rank_floor + regularisation)
+            .count() as u8;
         // Far from a singularity a bound from the factor proves that no damping is due, and the
         // inverse iteration is skipped.
-        let bound = self.smallest_eigenvalue_bound(trace);
-        let sigma_min = if bound >= threshold * threshold {
+        let enough = threshold * threshold;
+        let bound = self.smallest_eigenvalue_bound(trace, regularisation, enough);
+        let sigma_min = if bound >= enough {
             bound.sqrt()
         } else {
-            self.smallest_eigenvalue(gram, 4.0 * threshold * threshold)
-                .sqrt()
+            self.smallest_eigenvalue(gram).sqrt()
         };
         let damping_sq = if sigma_min < threshold {
             let ratio = sigma_min / threshold;
@@ -346,85 +359,103 @@ impl RowInverse {
         {
             return;
         }
-        let sigma_max = trace.max(0.0).sqrt();
-        self.report.rank = if sigma_min > 1e-9 * sigma_max {
-            r as u8
-        } else {
-            r as u8 - 1
-        };
         self.report.smallest_singular_value = sigma_min;
         self.report.damping = damping_sq.sqrt();
         self.valid = true;
     }
 
-    /// A lower bound on λ_min of the (full-rank) Gram matrix from its Cholesky factor:
-    /// `λ_min ≥ det G·((r − 1)/tr G)^(r−1)`, since the other r − 1 eigenvalues have a product of at
-    /// most `((tr G)/(r − 1))^(r−1)` (arithmetic-geometric means) and `det G = Π l_kk²`. Exact for
-    /// r = 1; within a modest factor of λ_min when the singular values are of one order.
-    fn smallest_eigenvalue_bound(&self, trace: f64) -> f64 {
+    /// A lower bound on λ_min of the Gram matrix G from the Cholesky factor of `G + shift·I`
+    /// (`trace = tr G`), as cheap as it can be for the question "is λ_min at least `enough`?":
+    ///
+    /// 1. `λ_min ≥ det·((r − 1)/tr)^(r−1)` (the other eigenvalues' product is at most
+    ///    `(tr/(r − 1))^(r−1)`; `det = Π l_kk²`): free, tight when the singular values are alike;
+    /// 2. if that is not enough, `λ_min ≥ 1/tr(G⁻¹) = 1/‖L⁻¹‖²_F`: within a factor r of λ_min (√r in
+    ///    σ), so conclusive whenever σ_min ≥ √r·√enough.
+    ///
+    /// The shift is subtracted from both; the larger bound is returned.
+    fn smallest_eigenvalue_bound(&self, trace: f64, shift: f64, enough: f64) -> f64 {
         let r = self.r;
         let det: f64 = (0..r).map(|k| self.l[k][k] * self.l[k][k]).product();
-        if r == 1 {
-            return det;
+        let mut first = det;
+        if r > 1 {
+            let base = (r - 1) as f64 / (trace + r as f64 * shift);
+            for _ in 0..r - 1 {
+                first *= base;
+            }
         }
-        let base = (r - 1) as f64 / trace;
-        let mut scale = 1.0;
-        for _ in 0..r - 1 {
-            scale *= base;
-        }
-        let bound = det * scale;
-        if bound.is_finite() {
-            bound.max(0.0)
+        let first = if first.is_finite() {
+            (first - shift).max(0.0)
         } else {
             0.0
+        };
+        if first >= enough {
+            return first;
+        }
+        let second = 1.0 / inverse_trace(&self.l, &self.inverse_diagonal, r) - shift;
+        if second.is_finite() {
+            first.max(second)
+        } else {
+            first
         }
     }
 
-    /// λ_min of the Gram matrix by inverse iteration with the current full-rank factor, warm-started
-    /// from the previous direction. One step gives `1/‖G⁻¹x‖` (‖x‖ = 1), an upper bound on λ_min;
-    /// when that falls below `refine_below` (where the value matters), two more steps and the
-    /// Rayleigh quotient follow (error of order (λ_min/λ_next)⁶). Between control steps the warm
-    /// start carries the iteration on, so the estimate tracks a slowly varying Jacobian closely.
-    fn smallest_eigenvalue(&mut self, gram: &Square, refine_below: f64) -> f64 {
+    /// λ_min of the Gram matrix by inverse iteration with the current full-rank factor, from two
+    /// starts: the previous step's direction (warm start: it tracks a slowly varying Jacobian) and a
+    /// fixed vector with components on every axis (so that a direction that has just become
+    /// singular is not missed when the warm start is orthogonal to it). Three steps each, then the
+    /// Rayleigh quotient (≥ λ_min; error of order (λ_min/λ_next)⁶); the smaller one wins and becomes
+    /// the next warm start. Runs only where the cheap bounds are inconclusive (σ_min < √r·ε).
+    fn smallest_eigenvalue(&mut self, gram: &Square) -> f64 {
+        const GENERIC: [f64; 6] = [1.0, -0.83, 0.61, -0.47, 0.37, -0.29];
         let r = self.r;
-        let mut x = self.smallest_direction;
-        let mut norm = (0..r).map(|i| x[i] * x[i]).sum::<f64>().sqrt();
-        if !(norm > 1e-6 && norm.is_finite()) {
-            x = [1.0; 6];
-            norm = (r as f64).sqrt();
-        }
-        for v in x.iter_mut().take(r) {
-            *v /= norm;
-        }
-        let mut estimate = f64::INFINITY;
-        for iteration in 0..3 {
-            if iteration == 1 && estimate >= refine_below {
-                self.smallest_direction = x;
-                return estimate;
-            }
-            triangular_solve(&self.l, &self.inverse_diagonal, r, &mut x);
+        let warm = self.smallest_direction;
+        let mut best = f64::INFINITY;
+        let mut best_direction = GENERIC;
+        for start in [warm, GENERIC] {
+            let mut x = start;
             let norm = (0..r).map(|i| x[i] * x[i]).sum::<f64>().sqrt();
-            if !(norm.is_finite() && norm > 0.0) {
+            if !(norm > 1e-6 && norm.is_finite()) {
+                continue;
+            }
+            for v in x.iter_mut().take(r) {
+                *v /= norm;
+            }
+            let mut ok = true;
+            for _ in 0..3 {
+                triangular_solve(&self.l, &self.inverse_diagonal, r, &mut x);
+                let norm = (0..r).map(|i| x[i] * x[i]).sum::<f64>().sqrt();
+                if !(norm.is_finite() && norm > 0.0) {
+                    ok = false;
+                    break;
+                }
+                for v in x.iter_mut().take(r) {
+                    *v /= norm;
+                }
+            }
+            if !ok {
                 return 0.0;
             }
-            let inverse = 1.0 / norm;
-            for v in x.iter_mut().take(r) {
-                *v *= inverse;
+            // The Rayleigh quotient xᵀGx (pivot order).
+            let mut q = 0.0;
+            for a in 0..r {
+                let row = &gram[self.permutation[a]];
+                let mut s = 0.0;
+                for b in 0..r {
+                    s += row[self.permutation[b]] * x[b];
+                }
+                q += x[a] * s;
             }
-            estimate = inverse;
-        }
-        self.smallest_direction = x;
-        // The Rayleigh quotient xᵀGx (pivot order) of the refined direction.
-        let mut q = 0.0;
-        for a in 0..r {
-            let row = &gram[self.permutation[a]];
-            let mut s = 0.0;
-            for b in 0..r {
-                s += row[self.permutation[b]] * x[b];
+            if q < best {
+                best = q;
+                best_direction = x;
             }
-            q += x[a] * s;
         }
-        q.max(0.0)
+        self.smallest_direction = best_direction;
+        if best.is_finite() {
+            best.max(0.0)
+        } else {
+            0.0
+        }
     }
 
     /// `G⁺·y` (exact) or `(G + λ²I)⁻¹·y` (damped), in place; unselected rows give 0.
@@ -595,6 +626,9 @@ fn cholesky_n<const N: usize>(
             return false;
         }
         let inv = 1.0 / dk;
+        if inv.is_infinite() {
+            return false; // a subnormal pivot
+        }
         d[k] = dk;
         inverse_d[k] = inv;
         for i in k + 1..N {
@@ -616,6 +650,39 @@ fn cholesky_n<const N: usize>(
         }
     }
     true
+}
+
+/// `tr(G⁻¹) = ‖L⁻¹‖²_F` for `G = L·Lᵀ`, n×n, L lower-triangular with its reciprocal diagonal
+/// given, column by column of `L⁻¹` (forward substitution on the unit vectors).
+fn inverse_trace(l: &Square, inverse_diagonal: &[f64; 6], n: usize) -> f64 {
+    match n {
+        6 => inverse_trace_n::<6>(l, inverse_diagonal),
+        5 => inverse_trace_n::<5>(l, inverse_diagonal),
+        4 => inverse_trace_n::<4>(l, inverse_diagonal),
+        3 => inverse_trace_n::<3>(l, inverse_diagonal),
+        2 => inverse_trace_n::<2>(l, inverse_diagonal),
+        1 => inverse_trace_n::<1>(l, inverse_diagonal),
+        _ => f64::INFINITY,
+    }
+}
+
+#[inline(always)]
+fn inverse_trace_n<const N: usize>(l: &Square, inverse_diagonal: &[f64; 6]) -> f64 {
+    let mut sum = 0.0;
+    for j in 0..N {
+        let mut x = [0.0f64; 6];
+        x[j] = inverse_diagonal[j];
+        sum += x[j] * x[j];
+        for i in j + 1..N {
+            let mut s = 0.0;
+            for k in j..i {
+                s += l[i][k] * x[k];
+            }
+            x[i] = -s * inverse_diagonal[i];
+            sum += x[i] * x[i];
+        }
+    }
+    sum
 }
 
 /// Solves `L·Lᵀ·x = y` in place (n×n lower-triangular L with reciprocal diagonal).
@@ -810,5 +877,130 @@ mod tests {
         inv.factor(&bad, Components::ALL);
         inv.apply_pinv(&bad, &Vector6::repeat(1.0), &mut out);
         assert!(out.iter().all(|v| *v == 0.0));
+    }
+
+    /// Regression (review): a warm start aligned with the old singular direction must not hide a
+    /// new one. diag(0.03, 1) → diag(0.2, 0.2) → diag(1, 0.01): the last step must be damped.
+    #[test]
+    fn a_new_singular_direction_is_not_missed_after_a_warm_start() {
+        let method = InverseMethod::DAMPED; // ε = λ_max = 0.04
+        let mut inv = RowInverse::new(method);
+        let diag = |a: f64, b: f64| {
+            let mut j = Matrix6xX::zeros(2);
+            j[(0, 0)] = a;
+            j[(1, 1)] = b;
+            j
+        };
+        let rows = Components::PLANAR_POSITION;
+        for (a, b) in [(0.03, 1.0), (0.2, 0.2), (1.0, 0.01)] {
+            let j = diag(a, b);
+            let rep = inv.factor(&j, rows);
+            let sigma = a.min(b);
+            assert!(
+                (rep.smallest_singular_value - sigma).abs() < 1e-6
+                    || (sigma >= 0.04 && rep.damping == 0.0),
+                "σ = {sigma}: {rep:?}"
+            );
+            let expect = if sigma < 0.04 {
+                0.04 * (1.0 - (sigma / 0.04).powi(2)).sqrt()
+            } else {
+                0.0
+            };
+            assert!((rep.damping - expect).abs() < 1e-6, "σ = {sigma}: {rep:?}");
+        }
+        // Slightly misaligned, along a continuous path: damping follows σ_min at every step.
+        for k in 0..=100 {
+            let t = k as f64 / 100.0;
+            let (a, b) = (0.03 + 0.97 * t, 1.0 - 0.99 * t);
+            let mut j = diag(a, b);
+            j[(0, 1)] = 1e-6;
+            let rep = inv.factor(&j, rows);
+            let svd = nalgebra::DMatrix::from_fn(2, 2, |r, c| j[(r, c)]).svd(false, false);
+            let sigma = svd.singular_values.min();
+            let expect = if sigma < 0.04 {
+                0.04 * (1.0 - (sigma / 0.04).powi(2)).sqrt()
+            } else {
+                0.0
+            };
+            assert!(
+                (rep.damping - expect).abs() < 1e-5,
+                "t = {t}, σ = {sigma}: {rep:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn damped_rank_counts_every_dependent_row() {
+        let mut j = sample(7, 8);
+        for c in 0..7 {
+            j[(4, c)] = 0.0;
+            j[(5, c)] = 0.0;
+        }
+        for method in [InverseMethod::EXACT, InverseMethod::DAMPED] {
+            let mut inv = RowInverse::new(method);
+            assert_eq!(inv.factor(&j, Components::ALL).rank, 4, "{method:?}");
+        }
+    }
+
+    #[test]
+    fn an_all_zero_task_gives_zero_and_the_identity_projector_without_nan() {
+        let j = Matrix6xX::zeros(4);
+        for method in [
+            InverseMethod::EXACT,
+            InverseMethod::DAMPED,
+            InverseMethod::Damped {
+                threshold: 0.04,
+                max_damping: 0.0,
+            },
+        ] {
+            let mut inv = RowInverse::new(method);
+            let rep = inv.factor(&j, Components::from_list(&[crate::spatial::Component::X]));
+            assert_eq!(rep.rank, 0, "{method:?}");
+            let mut out = vec![1.0; 4];
+            inv.apply_pinv(&j, &Vector6::repeat(1.0), &mut out);
+            assert!(out.iter().all(|v| *v == 0.0), "{method:?}: {out:?}");
+            let mut x = vec![0.5, -0.25, 1.0, 2.0];
+            inv.project(&j, &mut x);
+            assert_eq!(x, vec![0.5, -0.25, 1.0, 2.0]);
+        }
+    }
+
+    /// The rank-deficient formula G⁺ = Π·L·(LᵀL)⁻²·Lᵀ·Πᵀ against the closed form of a product:
+    /// for J = U·S with U (6×k) of orthonormal columns scaled and S (k×n) of orthonormal rows,
+    /// J⁺ = Sᵀ·(UᵀU)⁻¹·Uᵀ.
+    #[test]
+    fn exact_rank_deficient_pseudo_inverse_matches_the_closed_form() {
+        use nalgebra::{DMatrix, DVector};
+        for seed in 20..40u64 {
+            let (k, n) = (3, 8);
+            let mut state = seed;
+            let mut draw = || {
+                state = state
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                ((state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+            };
+            let u = DMatrix::from_fn(6, k, |_, _| draw());
+            let s_raw = DMatrix::from_fn(k, n, |_, _| draw());
+            let s = s_raw.transpose().qr().q().transpose(); // k×n, orthonormal rows
+            let j_dense = &u * &s;
+            let j = Matrix6xX::from_fn(n, |r, c| j_dense[(r, c)]);
+            let mut inv = RowInverse::new(InverseMethod::EXACT);
+            assert_eq!(inv.factor(&j, Components::ALL).rank as usize, k);
+            let y = Vector6::from_fn(|_, _| draw());
+            let mut out = vec![0.0; n];
+            inv.apply_pinv(&j, &y, &mut out);
+            let utu = u.transpose() * &u;
+            let expect = s.transpose()
+                * utu.try_inverse().unwrap()
+                * u.transpose()
+                * DVector::from_column_slice(y.as_slice());
+            for c in 0..n {
+                assert!(
+                    (out[c] - expect[c]).abs() < 1e-8 * (1.0 + expect.amax()),
+                    "seed {seed}"
+                );
+            }
+        }
     }
 }
