@@ -31,7 +31,9 @@ fn case_two_both_redundant_keeps_p_ab() {
 #[test]
 fn case_three_promotes_both_because_the_relative_task_takes_b_redundancy() {
     // A: x, y, yaw (no redundancy); B: x, y on paper (one spare DoF), but with the relative task and
-    // A's full planar pose, no self-motion is left at all.
+    // A's full planar pose, no self-motion is left at all. B's own task rows do not enter the
+    // analysis (only the levels above the joint-limit term do), so the stack is Case I's: what this
+    // test adds is that the controller, given B's two-row projector, still promotes B.
     let arms = pair::planar();
     let r = analyse_redundancy(&arms, Components::PLANAR, Components::PLANAR);
     assert_eq!(r.left_to_b, 0);
