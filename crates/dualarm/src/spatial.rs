@@ -59,11 +59,12 @@ pub fn rotation_log(r: &Matrix3<f64>) -> Vector3<f64> {
     let skew_part = vee_of_skew_part(r); // = sin(θ)·axis
     let sin_angle = skew_part.norm();
     let cos_angle = (0.5 * (r.trace() - 1.0)).clamp(-1.0, 1.0);
-    let angle = sin_angle.atan2(cos_angle);
-    if angle < 1e-6 {
-        // θ/sin θ = 1 + θ²/6 + ...
-        return skew_part * (1.0 + angle * angle / 6.0);
+    if sin_angle < 1e-4 && cos_angle > 0.0 {
+        // Small angles (a controller's steady state): θ/sin θ = 1 + sin²θ/6 + O(sin⁴θ), with no
+        // arctangent; the neglected term is below 1e-16 relative.
+        return skew_part * (1.0 + sin_angle * sin_angle / 6.0);
     }
+    let angle = sin_angle.atan2(cos_angle);
     if cos_angle > -0.5 {
         // Away from π the skew part is well conditioned.
         return skew_part * (angle / sin_angle);
