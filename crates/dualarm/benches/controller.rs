@@ -3,27 +3,18 @@
 //!
 //! `cargo bench -p dualarm --bench controller`
 
-use std::path::PathBuf;
+// The same two-arm fixtures as the tests: one definition of the experiment's geometry and start.
+#[path = "../tests/pair/mod.rs"]
+mod pair;
 
 use dualarm::controller::{Controller, ControllerConfig, JointLimit, Reference};
-use dualarm::kinematics::{Arm, DualArm, DualArmData};
+use dualarm::kinematics::{DualArm, DualArmData};
 use dualarm::linalg::{HierarchyForm, InverseMethod};
-use dualarm::model::{load_model, ChainSelection};
-use dualarm::spatial::{pose_from_xyz_rpy, Twist};
+use dualarm::spatial::Twist;
 
 fn main() {
     divan::main();
 }
-
-fn model(file: &str) -> dualarm::model::SerialChain {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../models")
-        .join(file);
-    load_model(&path, &ChainSelection::default()).expect("shipped model")
-}
-
-const Q_A: [f64; 6] = [-2.8633, 3.4293, 0.4192, 1.4803, 1.8250, -2.0283];
-const Q_B: [f64; 7] = [0.49, -0.9738, -0.5587, 1.1097, -0.1147, 0.4614, 0.5572];
 
 struct Setup {
     controller: Controller,
@@ -34,23 +25,14 @@ struct Setup {
 }
 
 fn experiment(form: HierarchyForm, inverse: InverseMethod) -> Setup {
-    let arms = DualArm {
-        a: Arm {
-            model: model("jaco2_j2n6s300.toml"),
-            world_from_base: pose_from_xyz_rpy([0.0; 3], [0.0; 3]),
-        },
-        b: Arm {
-            model: model("lwr4plus.toml"),
-            world_from_base: pose_from_xyz_rpy([1.48, 0.0, 0.0], [0.0, 0.0, std::f64::consts::PI]),
-        },
-    };
+    let arms = pair::experiment();
     let mut config = ControllerConfig::new(6, 7);
     config.hierarchy = form;
     config.inverse = inverse;
     // Both limits of Table 4 active at the start: the joint-limit term is computed and projected.
     config.joint_limits_a[2] = Some(JointLimit::symmetric_band(0.1, 0.59, 0.05, 20.0));
     config.joint_limits_b[0] = Some(JointLimit::symmetric_band(0.1, 0.88, 0.05, 20.0));
-    setup(arms, config, &Q_A, &Q_B)
+    setup(arms, config, &pair::EXPERIMENT_Q_A, &pair::EXPERIMENT_Q_B)
 }
 
 #[allow(clippy::approx_constant)] // 3.14 is Table 1's limit, not π
@@ -60,16 +42,7 @@ fn planar(form: HierarchyForm, inverse: InverseMethod) -> Setup {
 
 #[allow(clippy::approx_constant)] // 3.14 is Table 1's limit, not π
 fn planar_at(form: HierarchyForm, inverse: InverseMethod, q_a: &[f64]) -> Setup {
-    let arms = DualArm {
-        a: Arm {
-            model: model("planar3r.toml"),
-            world_from_base: pose_from_xyz_rpy([0.0; 3], [0.0; 3]),
-        },
-        b: Arm {
-            model: model("planar3r.toml"),
-            world_from_base: pose_from_xyz_rpy([3.0, 0.0, 0.0], [0.0, 0.0, std::f64::consts::PI]),
-        },
-    };
+    let arms = pair::planar();
     let mut config = ControllerConfig::planar(3, 3);
     config.hierarchy = form;
     config.inverse = inverse;

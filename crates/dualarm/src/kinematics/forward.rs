@@ -175,32 +175,12 @@ impl KinematicsData {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::dh::parse_dh_toml;
+    use crate::model::dh::{parse_dh_toml, planar_chain};
     use std::path::Path;
-
-    const PLANAR: &str = r#"
-name = "planar"
-convention = "standard"
-[[joints]]
-a = 1.0
-alpha = 0.0
-d = 0.0
-theta = 0.0
-[[joints]]
-a = 0.8
-alpha = 0.0
-d = 0.0
-theta = 0.0
-[[joints]]
-a = 0.5
-alpha = 0.0
-d = 0.0
-theta = 0.0
-"#;
 
     #[test]
     fn planar_three_link_closed_form() {
-        let model = parse_dh_toml(PLANAR, Path::new("planar.toml")).unwrap();
+        let model = planar_chain(&[1.0, 0.8, 0.5]);
         let mut data = KinematicsData::new(&model);
         let q = [0.3, -0.7, 1.1];
         data.update(&model, &q).unwrap();
@@ -291,7 +271,7 @@ theta = -0.4
 
     #[test]
     fn wrong_length_and_non_finite_are_errors() {
-        let model = parse_dh_toml(PLANAR, Path::new("planar.toml")).unwrap();
+        let model = planar_chain(&[1.0, 0.8, 0.5]);
         let mut data = KinematicsData::new(&model);
         assert_eq!(
             data.update(&model, &[0.0, 0.0]),

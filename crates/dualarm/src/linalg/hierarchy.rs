@@ -78,8 +78,6 @@ pub struct Hierarchy {
     inverses: Vec<RowInverse>,
     /// Per level: the Jacobian the inverse belongs to (J_i copied, or J_i·Pᴬ_{i−1}).
     jacobians: Vec<Matrix6xX<f64>>,
-    /// Rows of each level in the last solve.
-    rows: Vec<Components>,
     levels_used: usize,
     reports: Vec<LevelReport>,
     scratch: Vec<f64>,
@@ -94,7 +92,6 @@ impl Hierarchy {
             n,
             inverses: vec![RowInverse::new(method); max_levels],
             jacobians: vec![Matrix6xX::zeros(n); max_levels],
-            rows: vec![Components::NONE; max_levels],
             levels_used: 0,
             reports: vec![LevelReport::default(); max_levels],
             scratch: vec![0.0; n],
@@ -153,7 +150,6 @@ impl Hierarchy {
     fn solve_paper(&mut self, levels: &[Level<'_>], bottom: Option<&[f64]>, out: &mut [f64]) {
         // The levels' own Jacobians are used as they are: no copy.
         for (i, level) in levels.iter().enumerate() {
-            self.rows[i] = level.rows;
             let report = self.inverses[i].factor(level.jacobian, level.rows);
             self.reports[i].inverse = report;
         }
@@ -190,7 +186,6 @@ impl Hierarchy {
         out.fill(0.0);
         for (i, level) in levels.iter().enumerate() {
             // Ĵ_i = J_i·Pᴬ_{i−1}: each selected row projected (Pᴬ is symmetric).
-            self.rows[i] = level.rows;
             for r in 0..6 {
                 if !level.rows.contains_row(r) {
                     for c in 0..self.n {

@@ -226,3 +226,16 @@ pub fn parse_dh_toml(text: &str, origin: &Path) -> Result<SerialChain, ModelErro
     })?;
     table.to_chain(origin)
 }
+
+/// A planar chain of revolute joints about parallel z axes with the given link lengths (m), for
+/// unit tests of the modules that need a small arm.
+#[cfg(test)]
+pub(crate) fn planar_chain(lengths: &[f64]) -> SerialChain {
+    let mut text = String::from("name = \"planar\"\nconvention = \"standard\"\n");
+    for a in lengths {
+        text.push_str(&format!(
+            "[[joints]]\na = {a}\nalpha = 0.0\nd = 0.0\ntheta = 0.0\n"
+        ));
+    }
+    parse_dh_toml(&text, Path::new("planar.toml")).expect("a valid planar table")
+}

@@ -130,33 +130,12 @@ pub fn solve(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::dh::parse_dh_toml;
+    use crate::model::dh::planar_chain;
     use crate::spatial::pose_from_xyz_rpy;
-    use std::path::Path;
-
-    const PLANAR: &str = r#"
-name = "planar"
-convention = "standard"
-[[joints]]
-a = 1.0
-alpha = 0.0
-d = 0.0
-theta = 0.0
-[[joints]]
-a = 1.0
-alpha = 0.0
-d = 0.0
-theta = 0.0
-[[joints]]
-a = 0.5
-alpha = 0.0
-d = 0.0
-theta = 0.0
-"#;
 
     #[test]
     fn planar_pose_is_reached_on_the_seeded_branch() {
-        let model = parse_dh_toml(PLANAR, Path::new("planar.toml")).unwrap();
+        let model = planar_chain(&[1.0, 1.0, 0.5]);
         let base = pose_from_xyz_rpy([0.5, -0.2, 0.0], [0.0, 0.0, 0.3]);
         let target = pose_from_xyz_rpy([1.0, 1.5, 0.0], [0.0, 0.0, 0.7]);
         for seed in [[0.5, 1.0, -0.5], [1.5, -1.0, 0.5]] {
@@ -179,7 +158,7 @@ theta = 0.0
 
     #[test]
     fn out_of_reach_fails_with_the_remaining_error() {
-        let model = parse_dh_toml(PLANAR, Path::new("planar.toml")).unwrap();
+        let model = planar_chain(&[1.0, 1.0, 0.5]);
         let target = pose_from_xyz_rpy([4.0, 0.0, 0.0], [0.0; 3]);
         let failure = solve(
             &model,
