@@ -20,6 +20,28 @@ fn random_vector(rng: &mut Lcg) -> Vector6<f64> {
     Vector6::from_fn(|_, _| rng.range(-1.0, 1.0))
 }
 
+/// Levels 1 and 2 of a test: (Jacobian, rows, desired velocity) each, and level 2's joint velocity.
+fn two_levels<'a>(
+    first: (&'a Matrix6xX<f64>, Components, &'a Vector6<f64>),
+    second: (&'a Matrix6xX<f64>, Components, &'a Vector6<f64>),
+    joint_velocity: Option<&'a [f64]>,
+) -> [Level<'a>; 2] {
+    [
+        Level {
+            jacobian: first.0,
+            rows: first.1,
+            desired: first.2,
+            joint_velocity: None,
+        },
+        Level {
+            jacobian: second.0,
+            rows: second.1,
+            desired: second.2,
+            joint_velocity,
+        },
+    ]
+}
+
 fn residual(j: &Matrix6xX<f64>, rows: Components, q: &[f64], v: &Vector6<f64>) -> f64 {
     let mut e = 0.0f64;
     for r in 0..6 {
@@ -46,20 +68,11 @@ fn top_level_is_met_exactly_in_both_forms_whatever_lower_levels_ask() {
                 let bottom: Vec<f64> = (0..n).map(|_| rng.range(-30.0, 30.0)).collect();
                 let mut h = Hierarchy::new(n, 2, form, method);
                 let mut q = vec![0.0; n];
-                let levels = [
-                    Level {
-                        jacobian: &j1,
-                        rows: Components::ALL,
-                        desired: &v1,
-                        joint_velocity: None,
-                    },
-                    Level {
-                        jacobian: &j2,
-                        rows: Components::PLANAR,
-                        desired: &v2,
-                        joint_velocity: Some(&u2),
-                    },
-                ];
+                let levels = two_levels(
+                    (&j1, Components::ALL, &v1),
+                    (&j2, Components::PLANAR, &v2),
+                    Some(&u2[..]),
+                );
                 assert!(h.solve(&levels, Some(&bottom), &mut q));
                 if h.reports()[0].inverse.damping > 0.0 {
                     continue; // damped near a singularity: level 1 met in the least-squares sense only
@@ -87,20 +100,11 @@ fn exact_form_meets_a_feasible_level_two_and_the_paper_form_does_not() {
         let solve = |form| {
             let mut h = Hierarchy::new(n, 2, form, InverseMethod::EXACT);
             let mut q = vec![0.0; n];
-            let levels = [
-                Level {
-                    jacobian: &j1,
-                    rows: Components::ALL,
-                    desired: &v1,
-                    joint_velocity: None,
-                },
-                Level {
-                    jacobian: &j2,
-                    rows: Components::ALL,
-                    desired: &v2,
-                    joint_velocity: None,
-                },
-            ];
+            let levels = two_levels(
+                (&j1, Components::ALL, &v1),
+                (&j2, Components::ALL, &v2),
+                None,
+            );
             h.solve(&levels, None, &mut q);
             (q, h.reports()[1])
         };
@@ -132,20 +136,11 @@ fn bottom_term_never_disturbs_the_levels_above_in_the_exact_form() {
         let run = |bottom: &[f64]| {
             let mut h = Hierarchy::new(n, 2, HierarchyForm::Exact, InverseMethod::EXACT);
             let mut q = vec![0.0; n];
-            let levels = [
-                Level {
-                    jacobian: &j1,
-                    rows: Components::ALL,
-                    desired: &v1,
-                    joint_velocity: None,
-                },
-                Level {
-                    jacobian: &j2,
-                    rows: Components::ALL,
-                    desired: &v2,
-                    joint_velocity: None,
-                },
-            ];
+            let levels = two_levels(
+                (&j1, Components::ALL, &v1),
+                (&j2, Components::ALL, &v2),
+                None,
+            );
             h.solve(&levels, Some(bottom), &mut q);
             q
         };
@@ -235,20 +230,11 @@ fn project_below_lands_in_the_null_space_of_the_levels_above() {
     let j1 = random_matrix(n, &mut rng);
     let j2 = random_matrix(n, &mut rng);
     let (v1, v2) = (random_vector(&mut rng), random_vector(&mut rng));
-    let levels = [
-        Level {
-            jacobian: &j1,
-            rows: Components::ALL,
-            desired: &v1,
-            joint_velocity: None,
-        },
-        Level {
-            jacobian: &j2,
-            rows: Components::PLANAR,
-            desired: &v2,
-            joint_velocity: None,
-        },
-    ];
+    let levels = two_levels(
+        (&j1, Components::ALL, &v1),
+        (&j2, Components::PLANAR, &v2),
+        None,
+    );
     for form in [HierarchyForm::Paper, HierarchyForm::Exact] {
         let mut h = Hierarchy::new(n, 2, form, InverseMethod::EXACT);
         let mut q = vec![0.0; n];
