@@ -8,10 +8,11 @@
 use std::sync::Arc;
 
 use dualarm::controller::{
-    Activation, ArmSet, ConfigError as LibConfigError, Controller as LibController,
-    JointLimit as LibJointLimit, JointLimitTerm, PriorityMode, StackConfig, StepOutcome,
-    StepStatus as LibStepStatus, Target, TargetError, Task as LibTask, TaskId,
-    DEFAULT_MAX_JOINT_SPEED,
+    Activation, ArmSet, BoundsError, BoundsStatus as LibBoundsStatus,
+    ConfigError as LibConfigError, Controller as LibController, JointBound as LibJointBound,
+    JointBounds as LibJointBounds, JointLimit as LibJointLimit, JointLimitTerm, PriorityMode,
+    StackConfig, StepOutcome, StepStatus as LibStepStatus, Target, TargetError, Task as LibTask,
+    TaskId, DEFAULT_MAX_JOINT_SPEED,
 };
 use dualarm::kinematics::Rig as LibRig;
 use dualarm::linalg::{HierarchyForm, InverseMethod, LevelReport};
@@ -577,6 +578,295 @@ impl JointLimits {
     }
 }
 
+/// The hard bounds of one joint (docs/controller.md, "Hard joint bounds"), in the joint's variable
+/// (rad or m, and per second): positions `[lower, upper]`, the speed bound `max_velocity` and the
+/// acceleration bound `max_acceleration` that no command sent crosses. Given to a controller in a
+/// `dualarm.JointBounds`, which checks it.
+///
+/// Args:
+///     lower, upper: `q_min` and `q_max` (rad or m); `-math.inf` or `math.inf` for none.
+///     max_velocity: `v`, the largest speed |q̇| (rad/s or m/s), finite and > 0.
+///     max_acceleration: `a`, the largest change of the command per second |q̈| (rad/s² or m/s²),
+///         > 0; None (or `math.inf`) for none.
+#[pyclass(module = "dualarm", name = "JointBound", frozen)]
+#[derive(Clone)]
+pub struct JointBound {
+    bound: LibJointBound,
+}
+
+#[pymethods]
+impl JointBound {
+    #[new]
+    #[pyo3(signature = (lower, upper, max_velocity, max_acceleration = None))]
+    fn new(lower: f64, upper: f64, max_velocity: f64, max_acceleration: Option<f64>) -> JointBound {
+        let mut bound = LibJointBound::new(lower, upper, max_velocity);
+        if let Some(a) = max_acceleration {
+            bound = bound.with_acceleration(a);
+        }
+        JointBound { bound }
+    }
+
+    /// `q_min` (rad or m; `-inf` for none).
+    #[getter]
+    fn lower(&self) -> f64 {
+        self.bound.lower
+    }
+
+    /// `q_max` (rad or m; `inf` for none).
+    #[getter]
+    fn upper(&self) -> f64 {
+        self.bound.upper
+    }
+
+    /// `v` (rad/s or m/s).
+    #[getter]
+    fn max_velocity(&self) -> f64 {
+        self.bound.max_velocity
+    }
+
+    /// `a` (rad/s² or m/s²; `inf` for none).
+    #[getter]
+    fn max_acceleration(&self) -> f64 {
+        self.bound.max_acceleration
+    }
+
+    fn __repr__(&self) -> String {
+        let b = &self.bound;
+        format!(
+            "JointBound(lower={}, upper={}, max_velocity={}, max_acceleration={})",
+            b.lower, b.upper, b.max_velocity, b.max_acceleration
+        )
+    }
+}
+
+/// Hard joint bounds of a stack (docs/controller.md, "Hard joint bounds"): each control period the
+/// controller turns them into a box of admissible joint velocities (position over Δt, speed,
+/// acceleration from the previous command, braking) and keeps the command inside it by saturation
+/// in the null space, level by level (a level that does not fit is scaled: `LevelStatus.scale`).
+///
+/// Every joint of the rig is bounded: by its model's range (none for a continuous joint or a DH
+/// table without ranges) and the speed bound `max_velocity`, without an acceleration bound, unless
+/// `joints` gives it a `dualarm.JointBound`, whose position bounds then narrow the model's range
+/// (as a scenario's `joint_limits` entries do) and whose speed and acceleration bounds replace the
+/// defaults. The stack's `max_joint_speed` caps every speed bound.
+///
+/// Args:
+///     joints: a dict from joint (stacked index, or `(arm, joint)` with the joint from 0 within the
+///         arm) to `dualarm.JointBound`; `{}` for the models' ranges only.
+///     period_s: Δt, the control period (s) at which the commands are sent, finite and > 0: the box
+///         keeps `q + q̇·Δt` inside the position bounds.
+///     max_velocity: the speed bound (rad/s or m/s) of the joints `joints` does not name.
+///
+/// Raises:
+///     dualarm.ConfigError: a period, speed bound or entry out of range (the message names the
+///         joint as given and the field); a position bound that does not meet the model's range
+///         is refused when the controller is built, naming the arm and joint.
+///     TypeError: an entry that is not a `dualarm.JointBound`.
+#[pyclass(module = "dualarm", name = "JointBounds", frozen)]
+pub struct JointBounds {
+    joints: Vec<(Py<PyAny>, String, LibJointBound)>,
+    period_s: f64,
+    max_velocity: f64,
+}
+
+impl JointBounds {
+    /// The library's bounds for `rig`: the models' ranges narrowed by the entries.
+    fn resolve(&self, py: Python<'_>, rig: &LibRig) -> PyResult<LibJointBounds> {
+        let mut bounds = LibJointBounds::from_rig(rig, self.period_s, self.max_velocity);
+        let mut given = vec![false; rig.dof()];
+        for (joint, shown, bound) in &self.joints {
+            let what = format!("bounds[{shown}]");
+            let i = joint_index(rig, joint.bind(py), &what)?;
+            if given[i] {
+                return Err(input_error(format!(
+                    "{what}: {} is given twice",
+                    stacked_joint_name(rig, i)
+                )));
+            }
+            given[i] = true;
+            let model = bounds.joints[i];
+            let (lower, upper) = (model.lower.max(bound.lower), model.upper.min(bound.upper));
+            if lower >= upper {
+                return Err(config_error(format!(
+                    "bounds: {}: [{}, {}] does not meet the model's range [{}, {}] of this joint",
+                    stacked_joint_name(rig, i),
+                    bound.lower,
+                    bound.upper,
+                    model.lower,
+                    model.upper
+                )));
+            }
+            bounds.joints[i] = LibJointBound {
+                lower,
+                upper,
+                ..*bound
+            };
+        }
+        Ok(bounds)
+    }
+}
+
+/// `arm 'b' joint 1 (stacked joint 4)`: a stacked joint as messages name it (the joint from 0, as
+/// `(arm, joint)` takes it).
+fn stacked_joint_name(rig: &LibRig, index: usize) -> String {
+    match rig.arm_of_joint(index) {
+        Some((arm, joint)) => format!(
+            "arm '{}' joint {joint} (stacked joint {index})",
+            rig.name(arm).unwrap_or("?")
+        ),
+        None => format!("stacked joint {index}"),
+    }
+}
+
+#[pymethods]
+impl JointBounds {
+    #[new]
+    #[pyo3(signature = (joints, period_s, max_velocity = 10.0))]
+    fn new(joints: &Bound<'_, PyDict>, period_s: f64, max_velocity: f64) -> PyResult<JointBounds> {
+        // The library's checks, on the period and on the default speed bound.
+        LibJointBounds {
+            period_s,
+            joints: Vec::new(),
+        }
+        .validate(0)
+        .map_err(|e| config_error(format!("bounds: {e}")))?;
+        LibJointBound::new(f64::NEG_INFINITY, f64::INFINITY, max_velocity)
+            .validate()
+            .map_err(|e| config_error(format!("bounds: {e}")))?;
+        let mut list = Vec::with_capacity(joints.len());
+        for (joint, bound) in joints.iter() {
+            let shown = joint.repr().map(|r| r.to_string()).unwrap_or_default();
+            let bound: PyRef<'_, JointBound> = bound.extract().map_err(|_| {
+                PyTypeError::new_err(format!(
+                    "bounds[{shown}]: expected a dualarm.JointBound, got {}",
+                    arrays::type_name(&bound)
+                ))
+            })?;
+            bound
+                .bound
+                .validate()
+                .map_err(|e| config_error(format!("bounds[{shown}]: {e}")))?;
+            list.push((joint.unbind(), shown, bound.bound));
+        }
+        Ok(JointBounds {
+            joints: list,
+            period_s,
+            max_velocity,
+        })
+    }
+
+    /// Δt (s).
+    #[getter]
+    fn period_s(&self) -> f64 {
+        self.period_s
+    }
+
+    /// The speed bound of the joints not named (rad/s or m/s).
+    #[getter]
+    fn max_velocity(&self) -> f64 {
+        self.max_velocity
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "JointBounds({} joints given, period_s={}, max_velocity={})",
+            self.joints.len(),
+            self.period_s,
+            self.max_velocity
+        )
+    }
+}
+
+/// What the hard joint bounds did in one step (the library's `BoundsStatus`; all defaults without
+/// bounds: `enabled` false, `feasible` true, `min_scale` 1).
+///
+/// Attributes:
+///     enabled: whether the stack has hard bounds.
+///     active: whether the command without bounds left the box, so that the levels were solved
+///         again by saturation in the null space (their scales are in `LevelStatus.scale`).
+///     feasible: whether every joint's box was non-empty (false: some joint could not keep its
+///         position bound within its speed and acceleration bounds and got their nearest value).
+///     infeasible_joints: the joints whose box was empty.
+///     outside_joints: the joints outside their position bounds at this step (being brought back).
+///     at_edge: the joints at an edge of their box in the command sent.
+///     min_scale: the smallest scale over the levels and the term below them (1: every level fits).
+#[pyclass(module = "dualarm", name = "BoundsStatus", frozen)]
+pub struct BoundsStatus {
+    status: LibBoundsStatus,
+}
+
+impl BoundsStatus {
+    fn dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        let s = &self.status;
+        d.set_item("enabled", s.enabled)?;
+        d.set_item("active", s.active)?;
+        d.set_item("feasible", s.feasible)?;
+        d.set_item("infeasible_joints", s.infeasible_joints)?;
+        d.set_item("outside_joints", s.outside_joints)?;
+        d.set_item("at_edge", s.at_edge)?;
+        d.set_item("min_scale", s.min_scale)?;
+        Ok(d)
+    }
+}
+
+#[pymethods]
+impl BoundsStatus {
+    /// Whether the stack has hard bounds.
+    #[getter]
+    fn enabled(&self) -> bool {
+        self.status.enabled
+    }
+    /// Whether saturation in the null space ran (the unbounded command left the box).
+    #[getter]
+    fn active(&self) -> bool {
+        self.status.active
+    }
+    /// Whether every joint's box was non-empty.
+    #[getter]
+    fn feasible(&self) -> bool {
+        self.status.feasible
+    }
+    /// The joints whose box was empty.
+    #[getter]
+    fn infeasible_joints(&self) -> u16 {
+        self.status.infeasible_joints
+    }
+    /// The joints outside their position bounds at this step.
+    #[getter]
+    fn outside_joints(&self) -> u16 {
+        self.status.outside_joints
+    }
+    /// The joints at an edge of their box in the command sent.
+    #[getter]
+    fn at_edge(&self) -> u16 {
+        self.status.at_edge
+    }
+    /// The smallest scale over the levels and the term below them (1: every level fits).
+    #[getter]
+    fn min_scale(&self) -> f64 {
+        self.status.min_scale
+    }
+    /// The same as a plain dict.
+    fn as_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        self.dict(py)
+    }
+    fn __repr__(&self) -> String {
+        let s = &self.status;
+        let b = |v: bool| if v { "True" } else { "False" };
+        format!(
+            "BoundsStatus(enabled={}, active={}, feasible={}, infeasible_joints={}, outside_joints={}, at_edge={}, min_scale={:?})",
+            b(s.enabled),
+            b(s.active),
+            b(s.feasible),
+            s.infeasible_joints,
+            s.outside_joints,
+            s.at_edge,
+            s.min_scale
+        )
+    }
+}
+
 /// The outcome of a step as a name.
 fn outcome_name(outcome: StepOutcome) -> &'static str {
     match outcome {
@@ -600,6 +890,10 @@ fn outcome_name(outcome: StepOutcome) -> &'static str {
 ///     damping: the damping λ applied (0 away from singularities and with the exact inverse).
 ///     residual: `‖J·q̇ − v‖` over its rows for the command written (task units per second).
 ///     met: whether the command meets the level up to `1e-6·(1 + ‖v‖)`.
+///     scale: with hard bounds, the factor s ∈ [0, 1] by which the level's contribution was scaled
+///         to keep the command in the box (1: the level fits; always 1 without bounds).
+///     saturated: with hard bounds, how many joints the level holds at an edge of the box (0
+///         without bounds or when the level fits).
 #[pyclass(module = "dualarm", name = "LevelStatus", frozen)]
 pub struct LevelStatus {
     report: LevelReport,
@@ -615,6 +909,8 @@ impl LevelStatus {
         d.set_item("damping", r.inverse.damping)?;
         d.set_item("residual", r.residual)?;
         d.set_item("met", r.met)?;
+        d.set_item("scale", r.scale)?;
+        d.set_item("saturated", r.saturated)?;
         Ok(d)
     }
 }
@@ -651,6 +947,16 @@ impl LevelStatus {
     fn met(&self) -> bool {
         self.report.met
     }
+    /// The factor s ∈ [0, 1] hard bounds scaled the level's contribution by (1: it fits).
+    #[getter]
+    fn scale(&self) -> f64 {
+        self.report.scale
+    }
+    /// The joints the level holds at an edge of the box (hard bounds).
+    #[getter]
+    fn saturated(&self) -> u16 {
+        self.report.saturated
+    }
     /// The same as a plain dict.
     fn as_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         self.dict(py)
@@ -658,13 +964,15 @@ impl LevelStatus {
     fn __repr__(&self) -> String {
         let r = &self.report;
         format!(
-            "LevelStatus(rows={}, rank={}, smallest_singular_value={:e}, damping={}, residual={:e}, met={})",
+            "LevelStatus(rows={}, rank={}, smallest_singular_value={:e}, damping={}, residual={:e}, met={}, scale={:?}, saturated={})",
             r.inverse.rows,
             r.inverse.rank,
             r.inverse.smallest_singular_value,
             r.inverse.damping,
             r.residual,
-            if r.met { "True" } else { "False" }
+            if r.met { "True" } else { "False" },
+            r.scale,
+            r.saturated
         )
     }
 }
@@ -682,8 +990,10 @@ impl LevelStatus {
 ///     critical_joints: the number of limited joints past a threshold.
 ///     limit_violated: whether a limited joint is beyond a limit.
 ///     promoted: the names of the arms whose joint-limit repulsion is promoted.
-///     velocity_scale: the factor (≤ 1) the command was scaled by to respect the speed bound.
+///     velocity_scale: the factor (≤ 1) the command was scaled by to respect the speed bound
+///         (always 1 with hard bounds, which keep every joint's speed bound themselves).
 ///     missing_target: the task without a valid target that stopped the step, or None.
+///     bounds: a `dualarm.BoundsStatus`, what the hard joint bounds did.
 #[pyclass(module = "dualarm", name = "StepStatus", frozen)]
 pub struct StepStatus {
     status: LibStepStatus,
@@ -748,7 +1058,14 @@ impl StepStatus {
     fn missing_target(&self) -> Option<String> {
         self.missing_target.clone()
     }
-    /// The status as a plain dict (levels as a list of dicts).
+    /// What the hard joint bounds did (a `BoundsStatus`).
+    #[getter]
+    fn bounds(&self) -> BoundsStatus {
+        BoundsStatus {
+            status: self.status.bounds,
+        }
+    }
+    /// The status as a plain dict (levels and bounds as dicts).
     fn as_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         d.set_item("outcome", self.outcome())?;
@@ -764,6 +1081,7 @@ impl StepStatus {
         d.set_item("promoted", self.promoted())?;
         d.set_item("velocity_scale", self.velocity_scale())?;
         d.set_item("missing_target", self.missing_target())?;
+        d.set_item("bounds", self.bounds().dict(py)?)?;
         Ok(d)
     }
     fn __repr__(&self) -> String {
@@ -865,11 +1183,15 @@ fn read_inverse(obj: &Bound<'_, PyAny>) -> PyResult<InverseMethod> {
 ///         a lower level never disturbs a higher one).
 ///     inverse: `"damped"`, `"exact"` or a dict (see the README).
 ///     max_joint_speed: the uniform speed bound (rad/s or m/s): the command is scaled down,
-///         direction kept, so that no joint exceeds it.
+///         direction kept, so that no joint exceeds it. With `bounds` it caps every joint's speed
+///         bound instead (no uniform scaling).
+///     bounds: a `dualarm.JointBounds`: hard position, speed and acceleration bounds that no
+///         command crosses (saturation in the null space), or None (the soft repulsion only).
 ///
 /// Raises:
 ///     dualarm.ConfigError: a stack that makes no controller (the message names the task, joint or
-///         field); dualarm.InputError: an unknown arm or joint; TypeError: a wrong type.
+///         field; for a bound the arm, the joint and the field); dualarm.InputError: an unknown arm
+///         or joint; TypeError: a wrong type.
 #[pyclass(module = "dualarm", name = "Controller")]
 pub struct Controller {
     controller: LibController,
@@ -880,6 +1202,9 @@ pub struct Controller {
     /// that a step with references formats no string unless it fails).
     tasks: Vec<TaskInfo>,
 }
+
+/// Two (n,) arrays: a box's lower and upper ends.
+type VectorPair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 
 /// What `Controller` knows of one task's references.
 struct TaskInfo {
@@ -962,7 +1287,8 @@ fn target_error(error: &TargetError, what: &str) -> PyErr {
 impl Controller {
     #[new]
     // The default speed bound written as a literal, so that the signature Python shows has it.
-    #[pyo3(signature = (rig, levels, joint_limits = None, form = "paper", inverse = None, max_joint_speed = 10.0))]
+    #[pyo3(signature = (rig, levels, joint_limits = None, form = "paper", inverse = None, max_joint_speed = 10.0, bounds = None))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
         rig: PyRef<'_, Rig>,
@@ -971,6 +1297,7 @@ impl Controller {
         form: &str,
         inverse: Option<&Bound<'_, PyAny>>,
         max_joint_speed: f64,
+        bounds: Option<PyRef<'_, JointBounds>>,
     ) -> PyResult<Controller> {
         let rig = &rig.rig;
         let level_list: Vec<Bound<'_, PyAny>> = levels.extract().map_err(|_| {
@@ -1013,7 +1340,10 @@ impl Controller {
         if let Some(limits) = joint_limits {
             stack.joint_limits = Some(limits.resolve(py, rig)?);
         }
-        let controller = LibController::new(rig, stack).map_err(|e| lib_config_error(&e))?;
+        if let Some(bounds) = bounds {
+            stack.bounds = Some(bounds.resolve(py, rig)?);
+        }
+        let controller = LibController::new(rig, stack).map_err(|e| stack_config_error(rig, &e))?;
         Ok(Controller::from_controller(controller))
     }
 
@@ -1132,6 +1462,60 @@ impl Controller {
         Ok(arrays::new_vector(py, self.controller.task_error(id)))
     }
 
+    /// Sets the command the acceleration bound of the next step starts from (rad/s or m/s, stacked;
+    /// zero when the controller is built: the rig at rest), e.g. the rig's measured velocities when
+    /// the controller takes over a moving rig. A failed step resets it to zero (it sent zero).
+    /// Without hard bounds it has no effect (the values are still checked).
+    ///
+    /// Raises:
+    ///     dualarm.InputError: `qdot` not of shape (dof,) or not finite; TypeError: a wrong type.
+    fn set_previous_command(&mut self, qdot: &Bound<'_, PyAny>) -> PyResult<()> {
+        let mut values = vec![0.0; self.controller.dof()];
+        arrays::read_vector(qdot, "qdot", &mut values)?;
+        if let Some(i) = values.iter().position(|v| !v.is_finite()) {
+            return Err(input_error(format!("qdot[{i}] is not finite")));
+        }
+        self.controller
+            .set_previous_command(&values)
+            .map_err(|e| input_error(format!("qdot: {e}")))
+    }
+
+    /// The box of admissible joint velocities of the last step, `(lower, upper)`, each (dof,)
+    /// stacked (rad/s or m/s): the command of that step lies inside it. None without hard bounds.
+    /// Before the first step both are zero.
+    #[getter]
+    fn velocity_box<'py>(&self, py: Python<'py>) -> Option<VectorPair<'py>> {
+        self.controller
+            .velocity_box()
+            .map(|(lower, upper)| (arrays::new_vector(py, lower), arrays::new_vector(py, upper)))
+    }
+
+    /// The hard bounds as the controller keeps them, or None: a dict with `period_s` (s) and, each
+    /// (dof,) stacked, `lower` and `upper` (rad or m; ±inf for none), `max_velocity` (rad/s or
+    /// m/s; before the cap of `max_joint_speed`) and `max_acceleration` (rad/s² or m/s²; inf for
+    /// none).
+    #[getter]
+    fn hard_bounds<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some(bounds) = &self.controller.config().bounds else {
+            return Ok(None);
+        };
+        let d = PyDict::new(py);
+        d.set_item("period_s", bounds.period_s)?;
+        let column =
+            |f: fn(&LibJointBound) -> f64| -> Vec<f64> { bounds.joints.iter().map(f).collect() };
+        d.set_item("lower", arrays::new_vector(py, &column(|b| b.lower)))?;
+        d.set_item("upper", arrays::new_vector(py, &column(|b| b.upper)))?;
+        d.set_item(
+            "max_velocity",
+            arrays::new_vector(py, &column(|b| b.max_velocity)),
+        )?;
+        d.set_item(
+            "max_acceleration",
+            arrays::new_vector(py, &column(|b| b.max_acceleration)),
+        )?;
+        Ok(Some(d))
+    }
+
     /// The number of joints of the rig.
     #[getter]
     fn dof(&self) -> usize {
@@ -1205,4 +1589,15 @@ const _: () = assert!(DEFAULT_MAX_JOINT_SPEED == 10.0);
 /// A stack the library refuses.
 pub fn lib_config_error(error: &LibConfigError) -> PyErr {
     config_error(error.to_string())
+}
+
+/// A stack the library refuses for `rig`: a bad joint bound names the arm and the joint.
+pub fn stack_config_error(rig: &LibRig, error: &LibConfigError) -> PyErr {
+    match error {
+        LibConfigError::Bounds(BoundsError::Joint { index, error }) => config_error(format!(
+            "bounds: {}: {error}",
+            stacked_joint_name(rig, *index)
+        )),
+        _ => lib_config_error(error),
+    }
 }

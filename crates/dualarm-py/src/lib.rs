@@ -43,6 +43,9 @@ fn _dualarm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<controller::Task>()?;
     m.add_class::<controller::JointLimit>()?;
     m.add_class::<controller::JointLimits>()?;
+    m.add_class::<controller::JointBound>()?;
+    m.add_class::<controller::JointBounds>()?;
+    m.add_class::<controller::BoundsStatus>()?;
     m.add_class::<controller::Controller>()?;
     m.add_class::<controller::StepStatus>()?;
     m.add_class::<controller::LevelStatus>()?;

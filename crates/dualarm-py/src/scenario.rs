@@ -190,7 +190,9 @@ impl PyScenario {
     }
 
     /// A new `dualarm.Controller` with the scenario's stack, built as the simulator builds it (the
-    /// relative tasks' targets set; the master task's target is the caller's, see `reference`).
+    /// relative tasks' targets set; the master task's target is the caller's, see `reference`),
+    /// with the scenario's hard joint bounds when it has them (`controller.hard_bounds`; see
+    /// `Controller.hard_bounds`).
     ///
     /// Raises:
     ///     dualarm.ConfigError: the scenario's controller makes no stack (validation should have
@@ -202,7 +204,7 @@ impl PyScenario {
             .controller
             .stack(rig)
             .and_then(|stack| dualarm::controller::Controller::new(rig, stack))
-            .map_err(|e| crate::controller::lib_config_error(&e))?;
+            .map_err(|e| crate::controller::stack_config_error(rig, &e))?;
         for (arm, pose) in self.held() {
             let name = CooperativeConfig::relative_task_name(rig, arm);
             let task = controller.task_id(&name).ok_or_else(|| {

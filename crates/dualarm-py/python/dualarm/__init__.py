@@ -9,7 +9,9 @@ The Rust library dualarm behind a thin layer, numpy float64 arrays in and out:
   joint vector; ``rig.relative(q, arm=1, master=0)`` -> :class:`Relative`, the pose of one arm's
   tool in the master's tool frame and the relative Jacobian (eq. 2-4 of the paper).
 * A stack of tasks: :class:`Task` (``relative_pose``, ``tool_pose``, ``posture``) in priority
-  levels, :class:`JointLimits` of :class:`JointLimit` (eq. 13-18), a :class:`Controller`;
+  levels, :class:`JointLimits` of :class:`JointLimit` (eq. 13-18), hard :class:`JointBounds` of
+  :class:`JointBound` (position, speed, acceleration; saturation in the null space), a
+  :class:`Controller`;
   ``controller.step(q, references=None, out=None)`` -> ``(qdot, status)``, with ``status`` a
   :class:`StepStatus` (``status.as_dict()`` for a plain dict).
 * ``run_scenario(path, out=None, force=False)`` -> the summary of a scenario run as a dict (the keys
@@ -29,10 +31,13 @@ its status, with a zero command, not exceptions.
 """
 
 from ._dualarm import (
+    BoundsStatus,
     ConfigError,
     Controller,
     Error,
     InputError,
+    JointBound,
+    JointBounds,
     JointLimit,
     JointLimits,
     Kinematics,
@@ -53,10 +58,13 @@ from ._dualarm import (
 )
 
 __all__ = [
+    "BoundsStatus",
     "ConfigError",
     "Controller",
     "Error",
     "InputError",
+    "JointBound",
+    "JointBounds",
     "JointLimit",
     "JointLimits",
     "Kinematics",
