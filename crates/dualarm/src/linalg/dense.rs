@@ -247,6 +247,21 @@ impl DenseInverse {
             })
             .count()
             .min(u8::MAX as usize) as u8;
+        if threshold == f64::INFINITY {
+            // Constant damping: G + λ²I whatever σ_min, which is only bounded (from the factor of G).
+            let bound = self.smallest_eigenvalue_bound(trace, regularisation, f64::INFINITY);
+            let damping_sq = max_damping * max_damping;
+            if damping_sq > 0.0 {
+                self.l[..cap * cap].copy_from_slice(&self.gram[..cap * cap]);
+                if !cholesky_in_place(&mut self.l, cap, r, damping_sq, &mut self.inverse_diagonal) {
+                    return;
+                }
+            }
+            self.report.smallest_singular_value = bound.sqrt();
+            self.report.damping = max_damping;
+            self.valid = true;
+            return;
+        }
         let enough = threshold * threshold;
         let bound = self.smallest_eigenvalue_bound(trace, regularisation, enough);
         let sigma_min = if bound >= enough {

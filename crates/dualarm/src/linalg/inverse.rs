@@ -44,9 +44,12 @@ pub enum InverseMethod {
         relative_tolerance: f64,
     },
     /// Singularity-robust damped least squares with damping rising smoothly as σ_min falls below
-    /// `threshold`: `λ² = max_damping²·(1 − (σ_min/threshold)²)`.
+    /// `threshold`: `λ² = max_damping²·(1 − (σ_min/threshold)²)`. With `threshold = +∞` the formula
+    /// gives `λ = max_damping` everywhere: classic damped least squares with constant damping
+    /// ([`InverseMethod::constant_damping`]), whose σ_min is then only bounded, never iterated.
     Damped {
-        /// ε: the smallest singular value (in the Jacobian's units) below which damping starts.
+        /// ε: the smallest singular value (in the Jacobian's units) below which damping starts;
+        /// `+∞` for constant damping.
         threshold: f64,
         /// λ_max: the damping at a singularity (same units as the singular values).
         max_damping: f64,
@@ -65,7 +68,18 @@ impl InverseMethod {
         max_damping: 0.04,
     };
 
-    /// Checks that the parameters are finite and positive; the error names the bad one.
+    /// Damped least squares with the constant damping λ = `damping` (in the Jacobian's units):
+    /// `J⁺ = Jᵀ·(J·Jᵀ + λ²I)⁻¹` at every configuration (Nakamura-Hanafusa, Wampler), the damped
+    /// method with `threshold = +∞`.
+    pub const fn constant_damping(damping: f64) -> InverseMethod {
+        InverseMethod::Damped {
+            threshold: f64::INFINITY,
+            max_damping: damping,
+        }
+    }
+
+    /// Checks that the parameters are positive and finite (a damping threshold may be `+∞`:
+    /// constant damping); the error names the bad one.
     pub fn validate(&self) -> Result<(), InverseError> {
         match *self {
             InverseMethod::Exact { relative_tolerance } => {
@@ -81,11 +95,12 @@ impl InverseMethod {
                 threshold,
                 max_damping,
             } => {
-                if !(threshold.is_finite() && threshold > 0.0) {
+                // +∞ is constant damping.
+                if threshold.is_nan() || threshold <= 0.0 {
                     return Err(InverseError {
                         field: "threshold",
                         value: threshold,
-                        expected: "finite and > 0",
+                        expected: "> 0 (+inf: constant damping)",
                     });
                 }
                 if !(max_damping.is_finite() && max_damping >= 0.0) {
@@ -361,6 +376,20 @@ impl RowInverse {
         self.report.rank = (0..r)
             .filter(|&k| self.l[k][k] * self.l[k][k] > rank_floor + regularisation)
             .count() as u8;
+        if threshold == f64::INFINITY {
+            // Constant damping: G + λ²I whatever σ_min, which is only bounded (from the factor of G).
+            let bound = self.smallest_eigenvalue_bound(trace, regularisation, f64::INFINITY);
+            let damping_sq = max_damping * max_damping;
+            if damping_sq > 0.0
+                && !cholesky(gram, r, damping_sq, &mut self.l, &mut self.inverse_diagonal)
+            {
+                return;
+            }
+            self.report.smallest_singular_value = bound.sqrt();
+            self.report.damping = max_damping;
+            self.valid = true;
+            return;
+        }
         // Far from a singularity a bound from the factor proves that no damping is due, and the
         // inverse iteration is skipped.
         let enough = threshold * threshold;
@@ -950,6 +979,59 @@ mod tests {
                 "t = {t}, σ = {sigma}: {rep:?}"
             );
         }
+    }
+
+    /// Constant damping is classic damped least squares, `Jᵀ·(J·Jᵀ + λ²I)⁻¹`, near a singularity
+    /// and far from one, on all rows and on a mask.
+    #[test]
+    fn constant_damping_is_classic_damped_least_squares() {
+        use nalgebra::{DMatrix, DVector};
+        let lambda = 0.01;
+        for (seed, rows, shrink) in [
+            (11, Components::ALL, 1.0),
+            (12, Components::ALL, 1e-3),
+            (13, Components::POSITION, 1.0),
+        ] {
+            let mut j = sample(7, seed);
+            for c in 0..7 {
+                j[(5, c)] = j[(4, c)] + shrink * j[(5, c)];
+            }
+            let mut inv = RowInverse::new(InverseMethod::constant_damping(lambda));
+            let rep = inv.factor(&j, rows);
+            assert_eq!(rep.damping, lambda);
+            let sel: Vec<usize> = (0..6).filter(|r| rows.contains_row(*r)).collect();
+            let m = DMatrix::from_fn(sel.len(), 7, |r, c| j[(sel[r], c)]);
+            let gram =
+                &m * m.transpose() + DMatrix::identity(sel.len(), sel.len()) * lambda.powi(2);
+            let y = Vector6::new(0.3, -0.2, 0.5, 0.1, -0.7, 0.25);
+            let ysel = DVector::from_iterator(sel.len(), sel.iter().map(|&r| y[r]));
+            let expect = m.transpose() * gram.clone().cholesky().unwrap().solve(&ysel);
+            let mut out = vec![0.0; 7];
+            inv.apply_pinv(&j, &y, &mut out);
+            for c in 0..7 {
+                assert!(
+                    (out[c] - expect[c]).abs() < 1e-10 * (1.0 + expect.amax()),
+                    "{seed}"
+                );
+            }
+            // The same through the dense inverse.
+            let mut dense = crate::linalg::DenseInverse::new(inv.method(), 6);
+            assert_eq!(dense.factor(&m).damping, lambda);
+            let mut out = vec![0.0; 7];
+            dense.add_pinv(&m, ysel.as_slice(), &mut out);
+            for c in 0..7 {
+                assert!(
+                    (out[c] - expect[c]).abs() < 1e-10 * (1.0 + expect.amax()),
+                    "{seed}"
+                );
+            }
+        }
+        assert!(InverseMethod::constant_damping(lambda).validate().is_ok());
+        let nan = InverseMethod::Damped {
+            threshold: f64::NAN,
+            max_damping: lambda,
+        };
+        assert_eq!(nan.validate().unwrap_err().field, "threshold");
     }
 
     #[test]

@@ -2,6 +2,7 @@
 //! per file). Each module holds one contract; `common` and `pair` are the shared fixtures.
 
 mod common;
+mod eigen_job;
 mod pair;
 
 mod activation;
@@ -16,3 +17,4 @@ mod relative_jacobian;
 mod samples;
 mod singularity;
 mod task_jacobians;
+mod versus_eigen;
