@@ -5,6 +5,7 @@ use std::io::Write;
 
 use nalgebra::Vector3;
 
+use crate::scenario::ranges::DIVERGENCE_BOUND;
 use crate::scenario::{ExtraTaskKind, LimitedJoint, Scenario, Trajectory};
 use crate::sim::log::CsvLog;
 use crate::sim::metrics::{Accumulator, StepErrors, Summary};
@@ -43,6 +44,57 @@ pub struct StepRecord {
     pub status: StepStatus,
 }
 
+/// The first step whose controller outcome was not `Ok` (its command was zero).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FailedStep {
+    /// Step index k.
+    pub index: usize,
+    /// `t_k` (s).
+    pub time_s: f64,
+    /// What the controller reported.
+    pub outcome: StepOutcome,
+}
+
+/// What made a run diverge: a value of step k beyond ±[`DIVERGENCE_BOUND`] or not finite.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Divergence {
+    /// Step index k.
+    pub index: usize,
+    /// `t_k` (s).
+    pub time_s: f64,
+    /// What it is: `joint position`, `joint velocity command`, or one of the measured errors.
+    pub quantity: &'static str,
+    /// The arm of the joint (index into the rig; 0 for an error).
+    pub arm: usize,
+    /// The arm's name, for messages (empty for an error): its first bytes, padded with spaces.
+    pub arm_name: [u8; 16],
+    /// Joint number from 1 within its arm (0 for an error).
+    pub joint: usize,
+    /// The value.
+    pub value: f64,
+}
+
+impl std::fmt::Display for Divergence {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "step {} (t = {} s): {}",
+            self.index, self.time_s, self.quantity
+        )?;
+        if self.joint > 0 {
+            let name = std::str::from_utf8(&self.arm_name)
+                .unwrap_or("?")
+                .trim_end();
+            write!(f, " of q_{}{}", name.to_uppercase(), self.joint)?;
+        }
+        write!(
+            f,
+            " is {}, beyond ±{:e} or not finite",
+            self.value, DIVERGENCE_BOUND
+        )
+    }
+}
+
 /// A running simulation of one scenario. Built once ([`Simulation::new`] allocates every buffer);
 /// [`Simulation::step`] never allocates.
 #[derive(Clone, Debug)]
@@ -72,6 +124,7 @@ pub struct Simulation {
     record: StepRecord,
     metrics: Accumulator,
     limited: Vec<LimitedJoint>,
+    diverged: Option<Divergence>,
     scenario: Scenario,
 }
 
@@ -142,6 +195,7 @@ impl Simulation {
             },
             metrics: Accumulator::new(scenario),
             limited: scenario.limited_joints(),
+            diverged: None,
             scenario: scenario.clone(),
         })
     }
@@ -157,10 +211,12 @@ impl Simulation {
     }
 
     /// Evaluates step k (the next one) and applies its command over one period (except after the
-    /// last). Returns `None` when the run is over. Never allocates.
+    /// last). Returns `None` when the run is over, or has diverged ([`Simulation::divergence`]):
+    /// the step whose joint positions, command or errors leave ±[`DIVERGENCE_BOUND`] is returned,
+    /// but neither measured nor applied, and is the last. Never allocates.
     pub fn step(&mut self) -> Option<&StepRecord> {
         let k = self.next;
-        if k > self.steps {
+        if k > self.steps || self.diverged.is_some() {
             return None;
         }
         let t = k as f64 * self.period_s;
@@ -244,6 +300,14 @@ impl Simulation {
         record.errors = errors;
         record.reference_step = self.metrics.reference_steps_at(k);
         record.status = status;
+        record.critical = false;
+        if let Some(d) = divergence_at(&self.rig, k, t, &self.q, &self.command, &record.errors) {
+            self.diverged = Some(d);
+            self.q_step.copy_from_slice(&self.q);
+            self.next = k + 1;
+            return Some(&self.record);
+        }
+        let record = &mut self.record;
         record.critical = self.metrics.record(
             k,
             t,
@@ -262,8 +326,19 @@ impl Simulation {
         Some(&self.record)
     }
 
+    /// Why the run stopped early, if it did (see [`Simulation::step`]).
+    pub fn divergence(&self) -> Option<&Divergence> {
+        self.diverged.as_ref()
+    }
+
+    /// The first step whose controller outcome was not `Ok`, if any.
+    pub fn first_failed_step(&self) -> Option<FailedStep> {
+        self.metrics.first_failed()
+    }
+
     /// Runs the remaining steps, writing a log row every `log_every_steps` steps (and the last)
     /// if `log` is given, and calling `progress(done, total)` every 1000 steps and at the end.
+    /// A run that diverges ([`Simulation::step`]) is an error, [`SimError::Diverged`].
     pub fn run<W: Write>(
         &mut self,
         mut log: Option<&mut CsvLog<W>>,
@@ -281,6 +356,12 @@ impl Simulation {
             if (k + 1) % 1000 == 0 {
                 progress(k + 1, total);
             }
+        }
+        if let Some(d) = self.diverged {
+            return Err(SimError::Diverged {
+                scenario: self.scenario.name.clone(),
+                divergence: d,
+            });
         }
         progress(total, total);
         if let Some(log) = log {
@@ -339,4 +420,62 @@ impl Simulation {
 pub fn run_summary(scenario: &Scenario) -> Result<Summary, SimError> {
     let mut sim = Simulation::new(scenario)?;
     sim.run::<std::io::Sink>(None, &mut |_, _| {})
+}
+
+/// The first value of step k beyond the divergence bound, if any: true joint positions, the
+/// command, the measured errors. Never allocates.
+fn divergence_at(
+    rig: &Rig,
+    k: usize,
+    t: f64,
+    q: &[f64],
+    command: &[f64],
+    errors: &StepErrors,
+) -> Option<Divergence> {
+    let beyond = |v: f64| v.is_nan() || v.abs() > DIVERGENCE_BOUND;
+    let joint = |quantity, i: usize, value| {
+        let (arm, j) = rig.arm_of_joint(i).unwrap_or((0, i));
+        let mut arm_name = [b' '; 16];
+        let name = rig.name(arm).unwrap_or("?").as_bytes();
+        let len = name.len().min(16);
+        arm_name[..len].copy_from_slice(&name[..len]);
+        Divergence {
+            index: k,
+            time_s: t,
+            quantity,
+            arm,
+            arm_name,
+            joint: j + 1,
+            value,
+        }
+    };
+    if let Some(i) = q.iter().position(|v| beyond(*v)) {
+        return Some(joint("joint position", i, q[i]));
+    }
+    if let Some(i) = command.iter().position(|v| beyond(*v)) {
+        return Some(joint("joint velocity command", i, command[i]));
+    }
+    [
+        ("relative position error (m)", errors.relative_position_m),
+        (
+            "relative orientation error (rad)",
+            errors.relative_orientation_rad,
+        ),
+        ("path error (m)", errors.path_m),
+        (
+            "orientation error of the master arm (rad)",
+            errors.arm_a_orientation_rad,
+        ),
+    ]
+    .into_iter()
+    .find(|(_, v)| beyond(*v))
+    .map(|(quantity, value)| Divergence {
+        index: k,
+        time_s: t,
+        quantity,
+        arm: 0,
+        arm_name: [b' '; 16],
+        joint: 0,
+        value,
+    })
 }

@@ -1,0 +1,254 @@
+//! `dualarm.run_scenario`: a scenario file run to the end with the GIL released.
+
+use std::path::{Path, PathBuf};
+
+use dualarm::controller::CooperativeConfig;
+use dualarm_sim::scenario::{Scenario, ScenarioError};
+use dualarm_sim::sim::{output, run_summary, OutputError, SimError, Summary};
+use pyo3::prelude::*;
+
+use crate::errors::{output_error, scenario_error, sim_error};
+
+/// What can go wrong in a run, carried out of the GIL-free section and turned into an exception
+/// once the GIL is held again.
+enum RunError {
+    Scenario(ScenarioError),
+    Output(OutputError),
+    Sim(SimError),
+}
+
+fn run(path: &Path, out: Option<&Path>, force: bool) -> Result<Summary, RunError> {
+    let scenario = Scenario::load(path).map_err(RunError::Scenario)?;
+    match out {
+        None => run_summary(&scenario).map_err(RunError::Sim),
+        Some(dir) => {
+            output::prepare_output_dir(dir, force).map_err(RunError::Output)?;
+            output::run_into_dir(&scenario, dir, &mut |_, _| {}).map_err(RunError::Sim)
+        }
+    }
+}
+
+/// Runs a scenario file (see the repository's `docs/scenarios.md`) to the end and returns its
+/// summary, the keys and values of `summary.json` (`dualarm run`), with the GIL released while it
+/// runs (other Python threads go on).
+///
+/// Args:
+///     path: the scenario file (str or os.PathLike); relative model paths in it are relative to it.
+///     out: a directory to write the run into, as `dualarm run --out`: `log.csv` and
+///         `summary.json` (each complete or absent, never half written). Default: write nothing.
+///     force: overwrite a directory that holds another run.
+///
+/// Returns:
+///     dict: the summary, e.g. `max_relative_position_error_m` (m),
+///     `max_relative_orientation_error_rad` (rad), `max_path_error_m` (m), `failed_steps`,
+///     `joint_limits` (a list of dicts, one per limited joint); values equal `summary.json`'s bit
+///     for bit.
+///
+/// Raises:
+///     dualarm.ScenarioError: the scenario (or a model it names) cannot be read or validated; the
+///         message names the file and the key path, as do the `path` and `key` attributes.
+///     dualarm.OutputError: `out` holds another run (and not `force`), is a file, or cannot be
+///         written.
+#[pyfunction]
+#[pyo3(signature = (path, out = None, force = false))]
+pub fn run_scenario(
+    py: Python<'_>,
+    path: PathBuf,
+    out: Option<PathBuf>,
+    force: bool,
+) -> PyResult<Py<PyAny>> {
+    let result = py.detach(|| run(&path, out.as_deref(), force));
+    let summary = result.map_err(|e| match e {
+        RunError::Scenario(e) => scenario_error(&e),
+        RunError::Output(e) => output_error(&e, true),
+        RunError::Sim(e) => sim_error(&e, &path),
+    })?;
+    // Through JSON text and Python's own parser: the same keys in the same order as summary.json,
+    // and the same numbers (serde_json writes the shortest text that reads back to the same f64).
+    let text = serde_json::to_string(&summary).map_err(|e| {
+        pyo3::exceptions::PyRuntimeError::new_err(format!("cannot serialise the summary: {e}"))
+    })?;
+    Ok(py.import("json")?.call_method1("loads", (text,))?.unbind())
+}
+
+/// A pose (4, 4) and a twist (6,).
+type PoseAndTwist<'py> = (
+    Bound<'py, numpy::PyArray2<f64>>,
+    Bound<'py, numpy::PyArray1<f64>>,
+);
+
+/// A scenario file loaded and validated (`dualarm.load_scenario`): its rig, the paper's stack as
+/// the simulator builds it, the initial joint positions and the master arm's reference trajectory,
+/// so that a loop written in Python can run what `run_scenario` runs.
+///
+/// Attributes:
+///     name, path: the scenario's name and file.
+///     period_s: the control period Δt (s); steps: the number of periods; duration_s: their time.
+///     robot: `"ideal"` (`q_{k+1} = q_k + q̇_k·Δt`, exact sensing) or `"hardware"` (a model of the
+///         arms' low-level controllers, which only `run_scenario` simulates).
+///     initial_q: (dof,) the initial joint positions, arms stacked (rad or m).
+///     master: the master arm's name; master_task: its tool-pose task, whose target follows
+///         `reference(t)`; relative_targets: the held arms' relative-pose tasks and their targets.
+#[pyclass(module = "dualarm", name = "Scenario")]
+pub struct PyScenario {
+    scenario: Scenario,
+    cursor: usize,
+}
+
+impl PyScenario {
+    /// The held arms and their desired relative poses.
+    fn held(&self) -> impl Iterator<Item = (usize, dualarm::spatial::Pose)> + '_ {
+        self.scenario
+            .held_arms()
+            .filter_map(|arm| self.scenario.references.relative[arm].map(|pose| (arm, pose)))
+    }
+}
+
+#[pymethods]
+impl PyScenario {
+    /// The scenario's name.
+    #[getter]
+    fn name(&self) -> &str {
+        &self.scenario.name
+    }
+    /// The scenario file.
+    #[getter]
+    fn path(&self) -> String {
+        self.scenario.path.display().to_string()
+    }
+    /// The control period Δt (s).
+    #[getter]
+    fn period_s(&self) -> f64 {
+        self.scenario.period_s
+    }
+    /// The number of control periods (a run evaluates `steps + 1` states).
+    #[getter]
+    fn steps(&self) -> usize {
+        self.scenario.steps
+    }
+    /// The simulated time `steps · period_s` (s).
+    #[getter]
+    fn duration_s(&self) -> f64 {
+        self.scenario.duration_s
+    }
+    /// One log row every this many steps (and the last).
+    #[getter]
+    fn log_every_steps(&self) -> usize {
+        self.scenario.log_every_steps
+    }
+    /// `"ideal"` or `"hardware"`.
+    #[getter]
+    fn robot(&self) -> &'static str {
+        match self.scenario.response {
+            dualarm_sim::scenario::RobotResponse::Ideal => "ideal",
+            dualarm_sim::scenario::RobotResponse::Hardware(_) => "hardware",
+        }
+    }
+    /// The initial joint positions, arms stacked (rad or m).
+    #[getter]
+    fn initial_q<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
+        crate::arrays::new_vector(py, &self.scenario.initial_joints)
+    }
+    /// The scenario's rig (arms in the alphabetical order of their names), a new `dualarm.Rig`.
+    #[getter]
+    fn rig(&self) -> crate::rig::Rig {
+        crate::rig::Rig::from_rig(self.scenario.rig.clone())
+    }
+    /// The master arm's name (its tool follows the trajectory).
+    #[getter]
+    fn master(&self) -> String {
+        self.scenario
+            .rig
+            .name(self.scenario.master)
+            .unwrap_or("?")
+            .to_string()
+    }
+    /// The name of the master's tool-pose task (level 2).
+    #[getter]
+    fn master_task(&self) -> String {
+        self.scenario
+            .controller
+            .master_task_name(&self.scenario.rig)
+    }
+    /// The held arms' relative-pose tasks (level 1) and their targets, held: a dict from task
+    /// name to the (4, 4) pose of the arm's tool in the master's tool frame (m).
+    #[getter]
+    fn relative_targets<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+        let d = pyo3::types::PyDict::new(py);
+        for (arm, pose) in self.held() {
+            d.set_item(
+                CooperativeConfig::relative_task_name(&self.scenario.rig, arm),
+                crate::arrays::pose_matrix(py, &pose),
+            )?;
+        }
+        Ok(d)
+    }
+
+    /// A new `dualarm.Controller` with the scenario's stack, built as the simulator builds it (the
+    /// relative tasks' targets set; the master task's target is the caller's, see `reference`).
+    ///
+    /// Raises:
+    ///     dualarm.ConfigError: the scenario's controller makes no stack (validation should have
+    ///         caught it).
+    fn controller(&self) -> PyResult<crate::controller::Controller> {
+        let rig = &self.scenario.rig;
+        let mut controller = self
+            .scenario
+            .controller
+            .stack(rig)
+            .and_then(|stack| dualarm::controller::Controller::new(rig, stack))
+            .map_err(|e| crate::controller::lib_config_error(&e))?;
+        for (arm, pose) in self.held() {
+            let name = CooperativeConfig::relative_task_name(rig, arm);
+            let task = controller.task_id(&name).ok_or_else(|| {
+                crate::errors::config_error(format!("the stack has no task {name}"))
+            })?;
+            controller
+                .set_pose_target(task, &pose, &dualarm::spatial::Twist::zeros())
+                .map_err(|e| crate::errors::config_error(format!("{name}: target: {e}")))?;
+        }
+        Ok(crate::controller::Controller::from_controller(controller))
+    }
+
+    /// The master's reference at time `t` (s), as the simulator sets it: `(pose, twist)`, the
+    /// desired `world_from_tool` (4, 4) and the feed-forward twist `[v; ω]` (6,) in the world
+    /// frame (the angular part zero: the orientation is held). Pass it as the master task's
+    /// reference to `Controller.step`.
+    fn reference<'py>(&mut self, py: Python<'py>, t: f64) -> PyResult<PoseAndTwist<'py>> {
+        if !t.is_finite() {
+            return Err(crate::errors::input_error(format!(
+                "t: expected a finite time, got {t}"
+            )));
+        }
+        let sample = self.scenario.references.master.sample(t, &mut self.cursor);
+        let v = sample.velocity;
+        Ok((
+            crate::arrays::pose_matrix(py, &sample.pose),
+            crate::arrays::new_vector(py, &[v.x, v.y, v.z, 0.0, 0.0, 0.0]),
+        ))
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Scenario({:?}, {} steps of {} s)",
+            self.scenario.name, self.scenario.steps, self.scenario.period_s
+        )
+    }
+}
+
+/// Loads and validates a scenario file (see the repository's `docs/scenarios.md`) without running
+/// it: its rig, stack, initial state and references, for a control loop written in Python.
+///
+/// Raises:
+///     dualarm.ScenarioError: the file (or a model it names) cannot be read or validated; the
+///         message names the file and the key path.
+#[pyfunction]
+pub fn load_scenario(py: Python<'_>, path: PathBuf) -> PyResult<PyScenario> {
+    let scenario = py
+        .detach(|| Scenario::load(&path))
+        .map_err(|e| scenario_error(&e))?;
+    Ok(PyScenario {
+        scenario,
+        cursor: 0,
+    })
+}
