@@ -19,7 +19,8 @@
 //!
 //! Variants: the control step of eq. (16) with each inverse (`damped`: our default, damping only
 //! near singularities; `exact`; `dls`: constant damping λ = 0.01, the C++ DLS) and form (`paper`,
-//! `exact_form`); forward kinematics and the tool Jacobian of each arm (`fk_lwr7`, `fk_jaco6`) and of
+//! `exact_form`); everything of a step but its linear algebra (`front`); forward kinematics and the
+//! tool Jacobian of each arm (`fk_lwr7`, `fk_jaco6`) and of
 //! both (`fk_both`).
 
 #[path = "../tests/core/eigen_job.rs"]
@@ -27,10 +28,12 @@ mod eigen_job;
 
 use std::hint::black_box;
 
-use dualarm::controller::Controller;
-use dualarm::kinematics::KinematicsData;
+use dualarm::controller::{Activation, Controller, JointLimit};
+use dualarm::kinematics::{KinematicsData, Rig, RigData};
 use dualarm::linalg::{HierarchyForm, InverseMethod};
 use dualarm::model::SerialChain;
+use dualarm::spatial::{orientation_error, Pose};
+use nalgebra::Matrix6xX;
 
 use eigen_job::{N, NA, TABLE};
 
@@ -147,6 +150,73 @@ impl Variant for Kinematics {
     }
 }
 
+/// Everything of a step but its linear algebra, as the C++ `front`: both arms' kinematics, the
+/// relative pose and Jacobian `J_R`, both task errors (`log(R_d·Rᵀ)`) and velocities, and the
+/// joint-limit term `H·W·(q_T − q)` (eq. 13-15), through the public API.
+struct Front {
+    rig: Rig,
+    data: RigData,
+    relative: Pose,
+    master: Pose,
+    limits: Vec<JointLimit>,
+    relative_jacobian: Matrix6xX<f64>,
+}
+
+impl Front {
+    fn new() -> Front {
+        let rig = eigen_job::rig();
+        let (relative, master) = eigen_job::targets(&rig);
+        Front {
+            data: RigData::new(&rig),
+            relative_jacobian: Matrix6xX::zeros(N),
+            limits: (0..N).map(eigen_job::joint_limit).collect(),
+            rig,
+            relative,
+            master,
+        }
+    }
+}
+
+impl Variant for Front {
+    fn name(&self) -> &'static str {
+        "front"
+    }
+    #[inline(never)]
+    fn call(&mut self, q: &[f64]) -> f64 {
+        if self.data.update(&self.rig, q).is_err() {
+            return f64::NAN;
+        }
+        let actual = self.data.relative_pose(0, 1);
+        self.data
+            .write_relative_jacobian(&self.rig, 0, 1, &actual, &mut self.relative_jacobian);
+        let mut acc = checksum(self.relative_jacobian.as_slice());
+        for (desired, actual, twist, gain) in [
+            (
+                &self.relative,
+                &actual,
+                eigen_job::RELATIVE_TWIST,
+                eigen_job::RELATIVE_GAIN,
+            ),
+            (
+                &self.master,
+                self.data.world_from_tool(0),
+                eigen_job::MASTER_TWIST,
+                eigen_job::MASTER_GAIN,
+            ),
+        ] {
+            let e_p = desired.translation.vector - actual.translation.vector;
+            let e_o = orientation_error(&desired.rotation, &actual.rotation);
+            for i in 0..3 {
+                acc += (twist[i] + gain * e_p[i]) + (twist[3 + i] + gain * e_o[i]);
+            }
+        }
+        for (limit, &q) in self.limits.iter().zip(q) {
+            acc += limit.repulsion(q, Activation::Smooth).velocity;
+        }
+        acc
+    }
+}
+
 struct Sample {
     cpu: f64,
     wall: f64,
@@ -203,6 +273,7 @@ fn main() {
         Box::new(Step::new("dls_paper", paper, dls)),
         Box::new(Step::new("damped_exact_form", exact_form, damped)),
         Box::new(Step::new("exact_exact_form", exact_form, exact)),
+        Box::new(Front::new()),
         Box::new(Kinematics::new("fk_both", &[0, 1])),
         Box::new(Kinematics::new("fk_lwr7", &[1])),
         Box::new(Kinematics::new("fk_jaco6", &[0])),

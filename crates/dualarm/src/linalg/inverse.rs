@@ -350,7 +350,22 @@ impl RowInverse {
     }
 
     fn factor_damped(&mut self, gram: &Square, threshold: f64, max_damping: f64) {
-        let r = self.r;
+        // Fixed sizes let the compiler unroll the factorisations, bounds and solves.
+        match self.r {
+            6 => self.factor_damped_n::<6>(gram, threshold, max_damping),
+            5 => self.factor_damped_n::<5>(gram, threshold, max_damping),
+            4 => self.factor_damped_n::<4>(gram, threshold, max_damping),
+            3 => self.factor_damped_n::<3>(gram, threshold, max_damping),
+            2 => self.factor_damped_n::<2>(gram, threshold, max_damping),
+            1 => self.factor_damped_n::<1>(gram, threshold, max_damping),
+            _ => {}
+        }
+    }
+
+    /// [`RowInverse::factor_damped`] for r = N.
+    #[inline(always)]
+    fn factor_damped_n<const N: usize>(&mut self, gram: &Square, threshold: f64, max_damping: f64) {
+        let r = N;
         for p in 0..r {
             self.permutation[p] = p;
         }
@@ -362,9 +377,8 @@ impl RowInverse {
         }
         // A tiny regularisation keeps the factor defined at exact singularities.
         let regularisation = 1e-14 * trace;
-        if !cholesky(
+        if !cholesky_n::<N>(
             gram,
-            r,
             regularisation,
             &mut self.l,
             &mut self.inverse_diagonal,
@@ -379,10 +393,10 @@ impl RowInverse {
             .count() as u8;
         if threshold == f64::INFINITY {
             // Constant damping: G + λ²I whatever σ_min, which is only bounded (from the factor of G).
-            let bound = self.smallest_eigenvalue_bound(trace, regularisation, f64::INFINITY);
+            let bound = self.smallest_eigenvalue_bound_n::<N>(trace, regularisation, f64::INFINITY);
             let damping_sq = max_damping * max_damping;
             if damping_sq > 0.0
-                && !cholesky(gram, r, damping_sq, &mut self.l, &mut self.inverse_diagonal)
+                && !cholesky_n::<N>(gram, damping_sq, &mut self.l, &mut self.inverse_diagonal)
             {
                 return;
             }
@@ -394,11 +408,11 @@ impl RowInverse {
         // Far from a singularity a bound from the factor proves that no damping is due, and the
         // inverse iteration is skipped.
         let enough = threshold * threshold;
-        let bound = self.smallest_eigenvalue_bound(trace, regularisation, enough);
+        let bound = self.smallest_eigenvalue_bound_n::<N>(trace, regularisation, enough);
         let sigma_min = if bound >= enough {
             bound.sqrt()
         } else {
-            self.smallest_eigenvalue(gram).sqrt()
+            self.smallest_eigenvalue_n::<N>(gram).sqrt()
         };
         let damping_sq = if sigma_min < threshold {
             let ratio = sigma_min / threshold;
@@ -407,9 +421,8 @@ impl RowInverse {
             0.0
         };
         if damping_sq > 0.0
-            && !cholesky(
+            && !cholesky_n::<N>(
                 gram,
-                r,
                 regularisation + damping_sq,
                 &mut self.l,
                 &mut self.inverse_diagonal,
@@ -432,7 +445,26 @@ impl RowInverse {
     ///
     /// The shift is subtracted from both; the larger bound is returned.
     fn smallest_eigenvalue_bound(&self, trace: f64, shift: f64, enough: f64) -> f64 {
-        let r = self.r;
+        match self.r {
+            6 => self.smallest_eigenvalue_bound_n::<6>(trace, shift, enough),
+            5 => self.smallest_eigenvalue_bound_n::<5>(trace, shift, enough),
+            4 => self.smallest_eigenvalue_bound_n::<4>(trace, shift, enough),
+            3 => self.smallest_eigenvalue_bound_n::<3>(trace, shift, enough),
+            2 => self.smallest_eigenvalue_bound_n::<2>(trace, shift, enough),
+            1 => self.smallest_eigenvalue_bound_n::<1>(trace, shift, enough),
+            _ => 0.0,
+        }
+    }
+
+    /// [`RowInverse::smallest_eigenvalue_bound`] for r = N.
+    #[inline(always)]
+    fn smallest_eigenvalue_bound_n<const N: usize>(
+        &self,
+        trace: f64,
+        shift: f64,
+        enough: f64,
+    ) -> f64 {
+        let r = N;
         let det: f64 = (0..r).map(|k| self.l[k][k] * self.l[k][k]).product();
         let mut first = det;
         if r > 1 {
@@ -449,7 +481,7 @@ impl RowInverse {
         if first >= enough {
             return first;
         }
-        let second = 1.0 / inverse_trace(&self.l, &self.inverse_diagonal, r) - shift;
+        let second = 1.0 / inverse_trace_n::<N>(&self.l, &self.inverse_diagonal) - shift;
         if second.is_finite() {
             first.max(second)
         } else {
@@ -464,49 +496,86 @@ impl RowInverse {
     /// Rayleigh quotient (≥ λ_min; error of order (λ_min/λ_next)⁶); the smaller one wins and becomes
     /// the next warm start. Runs only where the cheap bounds are inconclusive (σ_min < √r·ε).
     fn smallest_eigenvalue(&mut self, gram: &Square) -> f64 {
+        // Fixed sizes let the compiler unroll the solves of both starts and overlap them.
+        match self.r {
+            6 => self.smallest_eigenvalue_n::<6>(gram),
+            5 => self.smallest_eigenvalue_n::<5>(gram),
+            4 => self.smallest_eigenvalue_n::<4>(gram),
+            3 => self.smallest_eigenvalue_n::<3>(gram),
+            2 => self.smallest_eigenvalue_n::<2>(gram),
+            1 => self.smallest_eigenvalue_n::<1>(gram),
+            _ => 0.0,
+        }
+    }
+
+    /// [`RowInverse::smallest_eigenvalue`] for r = N. Both starts are iterated side by side: each
+    /// is a chain of dependent solves, and two independent chains take little longer than one.
+    /// The arithmetic of each start is that of iterating it alone.
+    #[inline(always)]
+    fn smallest_eigenvalue_n<const N: usize>(&mut self, gram: &Square) -> f64 {
         const GENERIC: [f64; 6] = [1.0, -0.83, 0.61, -0.47, 0.37, -0.29];
-        let r = self.r;
-        let warm = self.smallest_direction;
-        let mut best = f64::INFINITY;
-        let mut best_direction = GENERIC;
-        for start in [warm, GENERIC] {
-            let mut x = start;
-            let norm = (0..r).map(|i| x[i] * x[i]).sum::<f64>().sqrt();
-            if !(norm > 1e-6 && norm.is_finite()) {
-                continue;
+        let norm_of = |x: &[f64; 6]| (0..N).map(|i| x[i] * x[i]).sum::<f64>().sqrt();
+        let mut warm = self.smallest_direction;
+        let mut generic = GENERIC;
+        // A warm start of (almost) zero length is skipped; the generic one never is.
+        let warm_norm = norm_of(&warm);
+        let use_warm = warm_norm > 1e-6 && warm_norm.is_finite();
+        let generic_norm = norm_of(&generic);
+        for i in 0..N {
+            if use_warm {
+                warm[i] /= warm_norm;
             }
-            for v in x.iter_mut().take(r) {
-                *v /= norm;
+            generic[i] /= generic_norm;
+        }
+        for _ in 0..3 {
+            if use_warm {
+                triangular_solve_pair_n::<N>(
+                    &self.l,
+                    &self.inverse_diagonal,
+                    &mut warm,
+                    &mut generic,
+                );
+            } else {
+                triangular_solve_n::<N>(&self.l, &self.inverse_diagonal, &mut generic);
             }
-            let mut ok = true;
-            for _ in 0..3 {
-                triangular_solve(&self.l, &self.inverse_diagonal, r, &mut x);
-                let norm = (0..r).map(|i| x[i] * x[i]).sum::<f64>().sqrt();
-                if !(norm.is_finite() && norm > 0.0) {
-                    ok = false;
-                    break;
-                }
-                for v in x.iter_mut().take(r) {
-                    *v /= norm;
-                }
-            }
-            if !ok {
+            let (wn, gn) = (norm_of(&warm), norm_of(&generic));
+            // A start whose iterate vanishes or overflows: no estimate (the factor is unusable).
+            if (use_warm && !(wn.is_finite() && wn > 0.0)) || !(gn.is_finite() && gn > 0.0) {
                 return 0.0;
             }
-            // The Rayleigh quotient xᵀGx (pivot order).
+            for i in 0..N {
+                if use_warm {
+                    warm[i] /= wn;
+                }
+                generic[i] /= gn;
+            }
+        }
+        // The Rayleigh quotient xᵀGx (pivot order).
+        let rayleigh = |x: &[f64; 6]| {
             let mut q = 0.0;
-            for a in 0..r {
+            for a in 0..N {
                 let row = &gram[self.permutation[a]];
                 let mut s = 0.0;
-                for b in 0..r {
+                for b in 0..N {
                     s += row[self.permutation[b]] * x[b];
                 }
                 q += x[a] * s;
             }
+            q
+        };
+        let mut best = f64::INFINITY;
+        let mut best_direction = GENERIC;
+        if use_warm {
+            let q = rayleigh(&warm);
             if q < best {
                 best = q;
-                best_direction = x;
+                best_direction = warm;
             }
+        }
+        let q = rayleigh(&generic);
+        if q < best {
+            best = q;
+            best_direction = generic;
         }
         self.smallest_direction = best_direction;
         if best.is_finite() {
@@ -677,27 +746,40 @@ fn cholesky_n<const N: usize>(
     let mut w = *a;
     let mut d = [0.0f64; 6];
     let mut inverse_d = [0.0f64; 6];
-    for k in 0..N {
-        let dk = w[k][k] + shift;
-        // Positive and finite (NaN fails both comparisons).
-        if !(dk > 0.0 && dk < f64::INFINITY) {
-            return false;
-        }
-        let inv = 1.0 / dk;
-        if inv.is_infinite() {
-            return false; // a subnormal pivot
-        }
-        d[k] = dk;
-        inverse_d[k] = inv;
-        for i in k + 1..N {
-            for m in k + 1..=i {
-                w[i][m] -= (w[i][k] * w[m][k]) * inv;
+    // One pivot, its index a literal: every loop below has constant bounds and is unrolled, so
+    // that the working matrix lives in registers rather than in memory (a rolled loop here costs
+    // twice the time of the factorisation's dependency chain).
+    macro_rules! pivot {
+        ($k:literal) => {
+            if $k < N {
+                let dk = w[$k][$k] + shift;
+                // Positive and finite (NaN fails both comparisons).
+                if !(dk > 0.0 && dk < f64::INFINITY) {
+                    return false;
+                }
+                let inv = 1.0 / dk;
+                if inv.is_infinite() {
+                    return false; // a subnormal pivot
+                }
+                d[$k] = dk;
+                inverse_d[$k] = inv;
+                for i in $k + 1..N {
+                    for m in $k + 1..=i {
+                        w[i][m] -= (w[i][$k] * w[m][$k]) * inv;
+                    }
+                }
+                for i in $k + 1..N {
+                    l[i][$k] = w[i][$k] * inv;
+                }
             }
-        }
-        for i in k + 1..N {
-            l[i][k] = w[i][k] * inv;
-        }
+        };
     }
+    pivot!(0);
+    pivot!(1);
+    pivot!(2);
+    pivot!(3);
+    pivot!(4);
+    pivot!(5);
     // Then L·D^½, with all square roots independent of each other.
     for k in 0..N {
         let s = d[k].sqrt();
@@ -712,18 +794,6 @@ fn cholesky_n<const N: usize>(
 
 /// `tr(G⁻¹) = ‖L⁻¹‖²_F` for `G = L·Lᵀ`, n×n, L lower-triangular with its reciprocal diagonal
 /// given, column by column of `L⁻¹` (forward substitution on the unit vectors).
-fn inverse_trace(l: &Square, inverse_diagonal: &[f64; 6], n: usize) -> f64 {
-    match n {
-        6 => inverse_trace_n::<6>(l, inverse_diagonal),
-        5 => inverse_trace_n::<5>(l, inverse_diagonal),
-        4 => inverse_trace_n::<4>(l, inverse_diagonal),
-        3 => inverse_trace_n::<3>(l, inverse_diagonal),
-        2 => inverse_trace_n::<2>(l, inverse_diagonal),
-        1 => inverse_trace_n::<1>(l, inverse_diagonal),
-        _ => f64::INFINITY,
-    }
-}
-
 #[inline(always)]
 fn inverse_trace_n<const N: usize>(l: &Square, inverse_diagonal: &[f64; 6]) -> f64 {
     let mut sum = 0.0;
@@ -772,6 +842,35 @@ fn triangular_solve_n<const N: usize>(l: &Square, inverse_diagonal: &[f64; 6], y
             s -= l[k][i] * y[k];
         }
         y[i] = s * inverse_diagonal[i];
+    }
+}
+
+/// [`triangular_solve_n`] of two right-hand sides at once, each with the arithmetic of solving it
+/// alone; the two chains of dependent operations overlap.
+#[inline(always)]
+fn triangular_solve_pair_n<const N: usize>(
+    l: &Square,
+    inverse_diagonal: &[f64; 6],
+    y: &mut [f64; 6],
+    z: &mut [f64; 6],
+) {
+    for i in 0..N {
+        let (mut s, mut t) = (y[i], z[i]);
+        for k in 0..i {
+            s -= l[i][k] * y[k];
+            t -= l[i][k] * z[k];
+        }
+        y[i] = s * inverse_diagonal[i];
+        z[i] = t * inverse_diagonal[i];
+    }
+    for i in (0..N).rev() {
+        let (mut s, mut t) = (y[i], z[i]);
+        for k in i + 1..N {
+            s -= l[k][i] * y[k];
+            t -= l[k][i] * z[k];
+        }
+        y[i] = s * inverse_diagonal[i];
+        z[i] = t * inverse_diagonal[i];
     }
 }
 
