@@ -278,6 +278,22 @@ impl RowInverse {
         // σ_max is estimated by the largest row norm of J (within a factor √r of it).
         let tolerance = (relative_tolerance * largest_diagonal.sqrt()).max(1e-12);
         let tolerance_sq = tolerance * tolerance;
+        let refine_below = 1e-6 * largest_diagonal;
+        // Far from a rank deficiency, a plain Cholesky factor certifies it: every pivot of the
+        // pivoted factorisation is at least λ_min, so a bound λ_min > tol² proves full rank, and
+        // then G⁺ = G⁻¹ needs no pivoting.
+        let full_rank = match r {
+            6 => self.factor_full_rank_n::<6>(gram, refine_below.max(tolerance_sq)),
+            5 => self.factor_full_rank_n::<5>(gram, refine_below.max(tolerance_sq)),
+            4 => self.factor_full_rank_n::<4>(gram, refine_below.max(tolerance_sq)),
+            3 => self.factor_full_rank_n::<3>(gram, refine_below.max(tolerance_sq)),
+            2 => self.factor_full_rank_n::<2>(gram, refine_below.max(tolerance_sq)),
+            1 => self.factor_full_rank_n::<1>(gram, refine_below.max(tolerance_sq)),
+            _ => false,
+        };
+        if full_rank {
+            return;
+        }
         for p in 0..r {
             self.permutation[p] = p;
         }
@@ -336,7 +352,6 @@ impl RowInverse {
             }
             self.report.smallest_singular_value = residual_pivot.sqrt();
         } else {
-            let refine_below = 1e-6 * largest_diagonal;
             let trace: f64 = (0..r).map(|i| gram[i][i]).sum();
             let bound = self.smallest_eigenvalue_bound(trace, 0.0, refine_below);
             self.report.smallest_singular_value = if bound >= refine_below {
@@ -347,6 +362,28 @@ impl RowInverse {
         }
         self.report.rank = k as u8;
         self.valid = true;
+    }
+
+    /// The exact inverse's fast path for r = N: an unpivoted Cholesky factor of G and a bound
+    /// `λ_min(G) ≥ enough` from it. False (and nothing reported) when either fails.
+    #[inline(always)]
+    fn factor_full_rank_n<const N: usize>(&mut self, gram: &Square, enough: f64) -> bool {
+        if !cholesky_n::<N>(gram, 0.0, &mut self.l, &mut self.inverse_diagonal) {
+            return false;
+        }
+        let trace: f64 = (0..N).map(|i| gram[i][i]).sum();
+        let bound = self.smallest_eigenvalue_bound_n::<N>(trace, 0.0, enough);
+        if bound.is_nan() || bound < enough {
+            return false;
+        }
+        for p in 0..N {
+            self.permutation[p] = p;
+        }
+        self.k = N;
+        self.report.smallest_singular_value = bound.sqrt();
+        self.report.rank = N as u8;
+        self.valid = true;
+        true
     }
 
     fn factor_damped(&mut self, gram: &Square, threshold: f64, max_damping: f64) {
