@@ -2,31 +2,31 @@
 //! forward kinematics and Jacobians included) for the paper's
 //! experiment pair (Jaco 6 + LWR 4+ 7) and the planar 3+3 pair, with each inverse and form.
 //!
+//! Each call is one period of a closed 1 kHz loop (`support/circle.rs`): the master's target
+//! moves along a circle (2 cm, 4 s a revolution; 5 cm for the planar pair) and the command is
+//! integrated, so every step sees a new configuration, as on a robot. (A step timed again and again
+//! at one configuration flatters it: its warm starts never see anything new.) The side-by-side
+//! comparison with a C++ step over a table of 1024 configurations is `benches/versus_eigen.rs`.
+//!
 //! `cargo bench -p dualarm --bench controller`
 
 // The same two-arm fixtures as the tests: one definition of the experiment's geometry and start.
+#[path = "support/circle.rs"]
+mod circle;
 #[path = "../tests/core/pair.rs"]
 mod pair;
 
-use dualarm::controller::{Controller, CooperativeConfig, JointLimit, TaskId};
+use circle::CircleLoop;
+
+use dualarm::controller::{CooperativeConfig, JointLimit};
 use dualarm::kinematics::DualArm;
 use dualarm::linalg::{HierarchyForm, InverseMethod};
-use dualarm::spatial::{Pose, Twist};
 
 fn main() {
     divan::main();
 }
 
-struct Setup {
-    controller: Controller,
-    master: TaskId,
-    q: Vec<f64>,
-    target: Pose,
-    twist: Twist,
-    out: Vec<f64>,
-}
-
-fn experiment(form: HierarchyForm, inverse: InverseMethod) -> Setup {
+fn experiment(form: HierarchyForm, inverse: InverseMethod) -> CircleLoop {
     let arms = pair::experiment();
     let mut config = pair::config(&arms, false);
     config.hierarchy = form;
@@ -34,15 +34,26 @@ fn experiment(form: HierarchyForm, inverse: InverseMethod) -> Setup {
     // Both limits of Table 4 active at the start: the joint-limit term is computed and projected.
     config.joint_limits[2] = Some(JointLimit::symmetric_band(0.1, 0.59, 0.05, 20.0));
     config.joint_limits[6] = Some(JointLimit::symmetric_band(0.1, 0.88, 0.05, 20.0));
-    setup(&arms, config, &pair::EXPERIMENT_Q_A, &pair::EXPERIMENT_Q_B)
+    setup(
+        &arms,
+        config,
+        &pair::EXPERIMENT_Q_A,
+        &pair::EXPERIMENT_Q_B,
+        0.02,
+    )
 }
 
-fn planar(form: HierarchyForm, inverse: InverseMethod) -> Setup {
-    planar_at(form, inverse, &[0.3, 1.2, -0.6])
+fn planar(form: HierarchyForm, inverse: InverseMethod) -> CircleLoop {
+    planar_at(form, inverse, &[0.3, 1.2, -0.6], 0.05)
 }
 
 #[allow(clippy::approx_constant)] // 3.14 is Table 1's limit, not π
-fn planar_at(form: HierarchyForm, inverse: InverseMethod, q_a: &[f64]) -> Setup {
+fn planar_at(
+    form: HierarchyForm,
+    inverse: InverseMethod,
+    q_a: &[f64],
+    radius_m: f64,
+) -> CircleLoop {
     let arms = pair::planar();
     let mut config = pair::config(&arms, true);
     config.hierarchy = form;
@@ -50,33 +61,33 @@ fn planar_at(form: HierarchyForm, inverse: InverseMethod, q_a: &[f64]) -> Setup 
     config.master_components = dualarm::spatial::Components::PLANAR_POSITION;
     config.joint_limits[1] = Some(JointLimit::symmetric_band(-1.7, 3.14, 0.2, 20.0));
     config.joint_limits[3] = Some(JointLimit::symmetric_band(-0.7, 3.14, 0.2, 20.0));
-    setup(&arms, config, q_a, &[0.4, -1.0, 0.3])
+    setup(&arms, config, q_a, &[0.4, -1.0, 0.3], radius_m)
 }
 
-fn setup(arms: &DualArm, config: CooperativeConfig, q_a: &[f64], q_b: &[f64]) -> Setup {
+/// Both targets at the start's poses, the master's circle of `radius_m` starting there.
+fn setup(
+    arms: &DualArm,
+    config: CooperativeConfig,
+    q_a: &[f64],
+    q_b: &[f64],
+    radius_m: f64,
+) -> CircleLoop {
     let c = pair::cooperative(arms, &config, q_a, q_b);
-    let mut target = *pair::kinematics(arms, q_a, q_b).world_from_a_tool();
-    target.translation.vector.x += 0.003;
-    Setup {
-        controller: c.controller,
-        master: c.master,
-        q: pair::stacked(q_a, q_b),
-        target,
-        twist: Twist::new(0.01, 0.0, 0.0, 0.0, 0.0, 0.0),
-        out: vec![0.0; arms.dof()],
-    }
+    let start = *pair::kinematics(arms, q_a, q_b).world_from_a_tool();
+    CircleLoop::new(
+        c.controller,
+        c.master,
+        pair::stacked(q_a, q_b),
+        start,
+        radius_m,
+        4000,
+    )
 }
 
-/// One step of a real loop: the master's new target, then the step.
-fn run(bencher: divan::Bencher, mut s: Setup) {
+/// One period of the loop.
+fn run(bencher: divan::Bencher, mut s: CircleLoop) {
     bencher.bench_local(move || {
-        let _ = s.controller.set_pose_target(
-            s.master,
-            divan::black_box(&s.target),
-            divan::black_box(&s.twist),
-        );
-        let status = s.controller.step(divan::black_box(&s.q), &mut s.out);
-        let _ = divan::black_box(status);
+        let _ = divan::black_box(s.tick());
     });
 }
 
@@ -122,17 +133,18 @@ fn planar_exact_exact_form(bencher: divan::Bencher) {
     run(bencher, planar(HierarchyForm::Exact, InverseMethod::EXACT));
 }
 
-/// Arm A almost stretched (q_A2 = 0.02 rad): its task Jacobian is near singular, so the damped
-/// inverse takes its damped path (second factorisation, refined σ_min) in every step.
+/// Arm A almost stretched (q_A2 = 0.02 rad) and its target circling 1 cm around its tool, half the
+/// circle out of reach: its task Jacobian stays near singular, so the damped inverse takes its
+/// damped path (second factorisation, σ_min by inverse iteration) in every step.
 #[divan::bench]
 fn planar_damped_paper_near_singular(bencher: divan::Bencher) {
     let mut s = planar_at(
         HierarchyForm::Paper,
         InverseMethod::DAMPED,
         &[0.3, 0.02, 0.0],
+        0.01,
     );
-    let _ = s.controller.set_pose_target(s.master, &s.target, &s.twist);
-    let status = s.controller.step(&s.q, &mut s.out);
+    let status = s.tick();
     assert!(
         status.levels[1].inverse.damping > 0.0,
         "not near a singularity: {status:?}"

@@ -1,34 +1,32 @@
 //! How the cost of a control step grows with the number of arms and joints: the cooperative
 //! stack (a master's tool pose at level 2, every other arm held at its relative pose at level 1,
 //! all six rows) over 2×3 (planar, three rows each), 2×7, 3×7 and 4×7 joints, damped inverse, both
-//! forms. Each step follows the master's target a little further along a line, so the
-//! configuration changes from one step to the next.
+//! forms. Each call is one period of a closed 1 kHz loop (`support/circle.rs`): the master's target
+//! moves along a circle of 2 cm (4 s a revolution) and the command is integrated, so the
+//! configuration changes from one step to the next and stays bounded however long the run.
 //!
 //! `cargo bench -p dualarm --bench growth`
 
+#[path = "support/circle.rs"]
+mod circle;
+
 use std::f64::consts::PI;
 
-use dualarm::controller::{Controller, CooperativeConfig, TaskId};
+use circle::CircleLoop;
+
+use dualarm::controller::{Controller, CooperativeConfig};
 use dualarm::kinematics::{Arm, Rig, RigData};
 use dualarm::linalg::HierarchyForm;
 use dualarm::model::{samples, SerialChain};
-use dualarm::spatial::{pose_from_xyz_rpy, Pose, Twist};
+use dualarm::spatial::{pose_from_xyz_rpy, Twist};
 
 fn main() {
     divan::main();
 }
 
-struct Setup {
-    controller: Controller,
-    master: TaskId,
-    q: Vec<f64>,
-    qdot: Vec<f64>,
-    target: Pose,
-}
-
 /// `arms` copies of `model` on a circle of radius 0.55 m, each facing the centre; a start where
 /// the tools are apart; the targets held there.
-fn setup(model: SerialChain, arms: usize, planar: bool, form: HierarchyForm) -> Setup {
+fn setup(model: SerialChain, arms: usize, planar: bool, form: HierarchyForm) -> CircleLoop {
     let placed = (0..arms)
         .map(|i| {
             let angle = 2.0 * PI * i as f64 / arms as f64;
@@ -66,25 +64,13 @@ fn setup(model: SerialChain, arms: usize, planar: bool, form: HierarchyForm) -> 
     controller
         .set_pose_target(master, &target, &Twist::zeros())
         .unwrap();
-    Setup {
-        controller,
-        master,
-        qdot: vec![0.0; rig.dof()],
-        q: start,
-        target,
-    }
+    CircleLoop::new(controller, master, start, target, 0.02, 4000)
 }
 
-fn run(bencher: divan::Bencher, mut s: Setup) {
-    let twist = Twist::new(0.01, 0.0, 0.0, 0.0, 0.0, 0.0);
+/// One period of the loop.
+fn run(bencher: divan::Bencher, mut s: CircleLoop) {
     bencher.bench_local(move || {
-        s.target.translation.vector.x += 1e-5;
-        let _ = s.controller.set_pose_target(s.master, &s.target, &twist);
-        let status = s.controller.step(divan::black_box(&s.q), &mut s.qdot);
-        for (q, v) in s.q.iter_mut().zip(&s.qdot) {
-            *q += v * 1e-3;
-        }
-        let _ = divan::black_box(status);
+        let _ = divan::black_box(s.tick());
     });
 }
 

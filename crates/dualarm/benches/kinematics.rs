@@ -1,8 +1,10 @@
 //! Forward kinematics and tool Jacobian (`KinematicsData::update`) of the shipped arms.
 //!
-//! `cargo bench -p dualarm --bench kinematics`. Target for the 7-DoF LWR 4+: below 0.15 µs median
-//! (structure-exploiting DH code does it in 0.12 µs, Pinocchio 4.1 in 0.35-0.57 µs: see
-//! `docs/controller.md`, "What peers cost").
+//! Each call is a new configuration of a table of 1024 inside the joint ranges (the sines and
+//! cosines, whose cost depends on the angle, see angles all over the range).
+//!
+//! `cargo bench -p dualarm --bench kinematics`. Forward kinematics against a C++ implementation, in
+//! one run: `benches/versus_eigen.rs` (`fk_lwr7`, `fk_jaco6`).
 
 use std::path::PathBuf;
 
@@ -20,39 +22,68 @@ fn load(file: &str) -> SerialChain {
     load_model(&path, &ChainSelection::default()).unwrap_or_else(|e| panic!("{e}"))
 }
 
-fn bench_update(bencher: divan::Bencher, file: &str, q: &[f64]) {
+/// 1024 configurations inside the model's joint ranges (±π for a continuous joint):
+/// `q_j = c_j + 0.8·h_j·sin(1.3k + 0.7j + 0.05kj)`, `c`, `h` the centre and half of the range.
+fn table(model: &SerialChain) -> Vec<Vec<f64>> {
+    let ranges: Vec<(f64, f64)> = model
+        .ranges()
+        .map(|r| {
+            if r.lower.is_finite() && r.upper.is_finite() {
+                (0.5 * (r.lower + r.upper), 0.5 * (r.upper - r.lower))
+            } else {
+                (0.0, std::f64::consts::PI)
+            }
+        })
+        .collect();
+    (0..1024)
+        .map(|k| {
+            let kf = k as f64;
+            ranges
+                .iter()
+                .enumerate()
+                .map(|(j, (c, h))| {
+                    let jf = j as f64;
+                    c + 0.8 * h * (1.3 * kf + 0.7 * jf + 0.05 * kf * jf).sin()
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// Each call a new configuration of the table, in turn.
+fn bench_update(bencher: divan::Bencher, file: &str) {
     let model = load(file);
     let mut data = KinematicsData::new(&model);
+    let table = table(&model);
+    let mut k = 0;
     bencher.bench_local(|| {
-        data.update(divan::black_box(&model), divan::black_box(q))
+        k = (k + 1) & 1023;
+        data.update(divan::black_box(&model), divan::black_box(&table[k]))
             .unwrap();
         divan::black_box(&data);
     });
 }
 
-/// The LWR 4+ (7 joints, standard DH) at the start configuration of the experiment.
+/// The LWR 4+ (7 joints, standard DH).
 #[divan::bench]
 fn lwr4plus(bencher: divan::Bencher) {
-    let q = [0.49, -0.9738, -0.5587, 1.1097, -0.1147, 0.4614, 0.5572];
-    bench_update(bencher, "lwr4plus.toml", &q);
+    bench_update(bencher, "lwr4plus.toml");
 }
 
 /// The same arm from its URDF (axes rewritten to z: same cost expected).
 #[divan::bench]
 fn lwr4plus_urdf(bencher: divan::Bencher) {
-    let q = [0.49, -0.9738, -0.5587, 1.1097, -0.1147, 0.4614, 0.5572];
-    bench_update(bencher, "lwr4plus.urdf", &q);
+    bench_update(bencher, "lwr4plus.urdf");
 }
 
-/// The JACO2 (6 joints, Kinova DH with signs and offsets) at the start configuration.
+/// The JACO2 (6 joints, Kinova DH with signs and offsets).
 #[divan::bench]
 fn jaco2_j2n6s300(bencher: divan::Bencher) {
-    let q = [-2.8633, 3.4293, 0.4192, 1.4803, 1.8250, -2.0283];
-    bench_update(bencher, "jaco2_j2n6s300.toml", &q);
+    bench_update(bencher, "jaco2_j2n6s300.toml");
 }
 
 /// The planar 3R arm.
 #[divan::bench]
 fn planar3r(bencher: divan::Bencher) {
-    bench_update(bencher, "planar3r.toml", &[0.3, -0.7, 1.1]);
+    bench_update(bencher, "planar3r.toml");
 }
