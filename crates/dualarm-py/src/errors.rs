@@ -134,7 +134,8 @@ pub fn sim_error(error: &SimError, scenario: &Path) -> PyErr {
         SimError::Controller { .. }
         | SimError::Target { .. }
         | SimError::Log(_)
-        | SimError::Diverged { .. } => with_location::<ScenarioError>(
+        | SimError::Diverged { .. }
+        | SimError::Physics { .. } => with_location::<ScenarioError>(
             format!("scenario file {}: {error}", scenario.display()),
             Some(scenario),
             None,

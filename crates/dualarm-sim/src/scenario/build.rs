@@ -1,6 +1,8 @@
 //! From the file as written ([`super::schema`]) to a typed [`Scenario`]: every value checked, with
 //! the key path in the message, before the first step.
 
+mod physics;
+
 use std::path::{Path, PathBuf};
 
 use nalgebra::{Matrix3, Vector3};
@@ -331,7 +333,7 @@ pub(crate) fn build(file: ScenarioFile, path: &Path, options: &LoadOptions) -> R
         .and_then(|stack| Controller::new(&rig, stack))
         .map_err(|e| b.invalid("controller", e.to_string()))?;
 
-    let response = b.response(&file.robot, &rig)?;
+    let response = b.response(&file.robot, &rig, &dir, period_s)?;
     let log_every_steps = match file.log.every_steps {
         None => 1,
         Some(v) => b.whole(v, ranges::EVERY_STEPS, "log.every_steps")? as usize,
@@ -365,6 +367,10 @@ pub(crate) fn build(file: ScenarioFile, path: &Path, options: &LoadOptions) -> R
         steps,
         log_every_steps,
         expectations,
+        coordination: match c.coordination {
+            CoordinationName::Relative => crate::scenario::Coordination::Relative,
+            CoordinationName::Independent => crate::scenario::Coordination::Independent,
+        },
     })
 }
 
@@ -404,6 +410,30 @@ impl Builder<'_> {
                 key,
                 format!("must be a whole number in {min}..={max}, got {v}"),
             ))
+        }
+    }
+
+    /// Per-joint speed bounds (rad/s or m/s) from one number or one per joint, each in
+    /// [`ranges::MAX_SPEED`]; none given means unbounded (`+inf`).
+    fn joint_speeds(&self, file: Option<&Gain>, n: usize, key: &str) -> Result<Vec<f64>> {
+        match file {
+            None => Ok(vec![f64::INFINITY; n]),
+            Some(Gain::Scalar(v)) => Ok(vec![self.range(*v, &ranges::MAX_SPEED, key)?; n]),
+            Some(Gain::PerComponent(list)) => {
+                if list.len() != n {
+                    return Err(self.invalid(
+                        key,
+                        format!(
+                            "expected one number or {n} (one per joint), got {}",
+                            list.len()
+                        ),
+                    ));
+                }
+                list.iter()
+                    .enumerate()
+                    .map(|(i, v)| self.range(*v, &ranges::MAX_SPEED, &format!("{key}[{i}]")))
+                    .collect()
+            }
         }
     }
 
@@ -903,27 +933,45 @@ impl Builder<'_> {
         Ok(Trajectory::new(world_from_a_tool.rotation, start, out))
     }
 
-    fn response(&self, robot: &RobotFile, rig: &Rig) -> Result<RobotResponse> {
+    fn response(
+        &self,
+        robot: &RobotFile,
+        rig: &Rig,
+        dir: &Path,
+        period_s: f64,
+    ) -> Result<RobotResponse> {
         match robot {
             RobotFile::Ideal {} => Ok(RobotResponse::Ideal),
-            RobotFile::Hardware { seed, a, b } => {
+            RobotFile::Mujoco(file) => {
+                if cfg!(feature = "mujoco") {
+                    Ok(RobotResponse::Mujoco(Box::new(
+                        self.physics(file, rig, dir, period_s)?,
+                    )))
+                } else {
+                    Err(self.invalid(
+                        "robot.model",
+                        "\"mujoco\" needs the physics engine, which this build leaves out: build \
+                         with the cargo feature `mujoco` (MuJoCo 3.17 from the pinned PyPI wheel), \
+                         e.g. `scripts/mujoco.sh cargo run --release --features mujoco -- run FILE`; \
+                         see docs/physics.md",
+                    ))
+                }
+            }
+            RobotFile::Hardware(file) => {
+                if let Some(name) = file.arms.keys().find(|n| rig.index_of(n).is_none()) {
+                    return Err(self.invalid(
+                        format!("robot.{name}"),
+                        format!(
+                            "no arm '{name}': the hardware model takes one table per arm, [robot.{}]",
+                            rig.names().join("], [robot.")
+                        ),
+                    ));
+                }
+                let seed = &file.seed;
                 let mut arms = Vec::with_capacity(rig.arm_count());
                 for (i, name) in rig.names().iter().enumerate() {
-                    let file = match name.as_str() {
-                        "a" => a.as_ref(),
-                        "b" => b.as_ref(),
-                        _ => {
-                            return Err(self.invalid(
-                                "robot",
-                                format!(
-                                "the hardware model takes [robot.a] and [robot.b]; arm '{name}' \
-                                     has no table of its own yet (use model = \"ideal\")"
-                            ),
-                            ))
-                        }
-                    };
                     arms.push(self.arm_hardware(
-                        file,
+                        file.arms.get(name),
                         rig.joints(i).len(),
                         &format!("robot.{name}"),
                     )?);
@@ -1100,26 +1148,11 @@ impl Builder<'_> {
             ranges::DELAY_PERIODS,
             &format!("{key}.delay_periods"),
         )? as usize;
-        let max_key = format!("{key}.max_joint_velocity");
-        let max_joint_velocity = match &file.max_joint_velocity {
-            None => vec![f64::INFINITY; n],
-            Some(Gain::Scalar(v)) => vec![self.range(*v, &ranges::MAX_SPEED, &max_key)?; n],
-            Some(Gain::PerComponent(list)) => {
-                if list.len() != n {
-                    return Err(self.invalid(
-                        max_key,
-                        format!(
-                            "expected one number or {n} (one per joint), got {}",
-                            list.len()
-                        ),
-                    ));
-                }
-                list.iter()
-                    .enumerate()
-                    .map(|(i, v)| self.range(*v, &ranges::MAX_SPEED, &format!("{max_key}[{i}]")))
-                    .collect::<Result<Vec<f64>>>()?
-            }
-        };
+        let max_joint_velocity = self.joint_speeds(
+            file.max_joint_velocity.as_ref(),
+            n,
+            &format!("{key}.max_joint_velocity"),
+        )?;
         let noise_std = self.range(
             file.noise_std.unwrap_or(0.0),
             &ranges::NOISE_STD,

@@ -5,6 +5,9 @@ mod bad_input;
 mod determinism;
 mod fuzz;
 mod golden;
+#[cfg(feature = "mujoco")]
+mod mujoco;
 mod paper_claims;
+mod physics_files;
 mod scenario_files;
 mod sim_allocation;
