@@ -292,7 +292,11 @@ impl Controller {
                     }
                 }
                 let innermost = levels.len() - 1;
-                levels[term.promote_to].joint_velocity = Some(vec![0.0; n]);
+                // A promoted part that is always zero (no promoted arm has a limited joint) is left
+                // out rather than added, or projected in the exact form, at every step.
+                if limited_arms.iter().any(|a| promoted.contains(a)) {
+                    levels[term.promote_to].joint_velocity = Some(vec![0.0; n]);
+                }
                 if config.form == HierarchyForm::Paper {
                     levels[innermost].joint_velocity = Some(vec![0.0; n]);
                     for arm in limited_arms.iter().filter(|a| !promoted.contains(*a)) {
