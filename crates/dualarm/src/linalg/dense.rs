@@ -229,6 +229,26 @@ impl DenseInverse {
             return;
         }
         let regularisation = 1e-14 * trace;
+        if threshold == f64::INFINITY {
+            // Constant damping: one factor of G + λ²I (the regularisation alone if λ = 0), and the
+            // bound on σ_min from it less the shift.
+            let damping_sq = max_damping * max_damping;
+            let shift = if damping_sq > 0.0 {
+                damping_sq
+            } else {
+                regularisation
+            };
+            self.l[..cap * cap].copy_from_slice(&self.gram[..cap * cap]);
+            if !cholesky_in_place(&mut self.l, cap, r, shift, &mut self.inverse_diagonal) {
+                return;
+            }
+            self.report.rank = r.min(u8::MAX as usize) as u8;
+            let bound = self.smallest_eigenvalue_bound(trace, shift, 0.0);
+            self.report.smallest_singular_value = bound.sqrt();
+            self.report.damping = max_damping;
+            self.valid = true;
+            return;
+        }
         self.l[..cap * cap].copy_from_slice(&self.gram[..cap * cap]);
         if !cholesky_in_place(
             &mut self.l,
@@ -247,21 +267,6 @@ impl DenseInverse {
             })
             .count()
             .min(u8::MAX as usize) as u8;
-        if threshold == f64::INFINITY {
-            // Constant damping: G + λ²I whatever σ_min, which is only bounded (from the factor of G).
-            let bound = self.smallest_eigenvalue_bound(trace, regularisation, f64::INFINITY);
-            let damping_sq = max_damping * max_damping;
-            if damping_sq > 0.0 {
-                self.l[..cap * cap].copy_from_slice(&self.gram[..cap * cap]);
-                if !cholesky_in_place(&mut self.l, cap, r, damping_sq, &mut self.inverse_diagonal) {
-                    return;
-                }
-            }
-            self.report.smallest_singular_value = bound.sqrt();
-            self.report.damping = max_damping;
-            self.valid = true;
-            return;
-        }
         let enough = threshold * threshold;
         let bound = self.smallest_eigenvalue_bound(trace, regularisation, enough);
         let sigma_min = if bound >= enough {

@@ -143,7 +143,9 @@ pub struct InverseReport {
     /// The task dimension r (selected rows).
     pub rows: u8,
     /// The numerical rank: the pivots of the rank-revealing factorisation above the tolerance
-    /// (exact), or the Cholesky pivots of G above `(1e-9·σ̂_max)²` (damped; σ̂_max² = tr G).
+    /// (exact), or the Cholesky pivots of G above `(1e-9·σ̂_max)²` (damped; σ̂_max² = tr G). With
+    /// constant damping r: no direction is dropped (how near to singular the rows are is in
+    /// `smallest_singular_value`).
     pub rank: u8,
     /// σ_min of J over the selected rows. Where it matters it is computed by inverse iteration
     /// (from the warm start and from a fixed start, to about 1e-9 near a singularity): when the
@@ -151,7 +153,7 @@ pub struct InverseReport {
     /// (exact method). Elsewhere it is a guaranteed lower bound (from det and trace of G, or
     /// `1/√tr(G⁻¹)`, within √r of σ_min),
     /// which proves that no damping is due. At a rank deficiency (exact method) it is the square root
-    /// of the first dropped pivot.
+    /// of the first dropped pivot. With constant damping always that lower bound.
     pub smallest_singular_value: f64,
     /// The damping λ applied (0 with the exact method or away from singularities).
     pub damping: f64,
@@ -414,6 +416,25 @@ impl RowInverse {
         }
         // A tiny regularisation keeps the factor defined at exact singularities.
         let regularisation = 1e-14 * trace;
+        if threshold == f64::INFINITY {
+            // Constant damping: one factor of G + λ²I (the regularisation alone if λ = 0), and the
+            // bound on σ_min from it less the shift.
+            let damping_sq = max_damping * max_damping;
+            let shift = if damping_sq > 0.0 {
+                damping_sq
+            } else {
+                regularisation
+            };
+            if !cholesky_n::<N>(gram, shift, &mut self.l, &mut self.inverse_diagonal) {
+                return;
+            }
+            self.report.rank = r as u8;
+            let bound = self.smallest_eigenvalue_bound_n::<N>(trace, shift, 0.0);
+            self.report.smallest_singular_value = bound.sqrt();
+            self.report.damping = max_damping;
+            self.valid = true;
+            return;
+        }
         if !cholesky_n::<N>(
             gram,
             regularisation,
@@ -428,20 +449,6 @@ impl RowInverse {
         self.report.rank = (0..r)
             .filter(|&k| self.l[k][k] * self.l[k][k] > rank_floor + regularisation)
             .count() as u8;
-        if threshold == f64::INFINITY {
-            // Constant damping: G + λ²I whatever σ_min, which is only bounded (from the factor of G).
-            let bound = self.smallest_eigenvalue_bound_n::<N>(trace, regularisation, f64::INFINITY);
-            let damping_sq = max_damping * max_damping;
-            if damping_sq > 0.0
-                && !cholesky_n::<N>(gram, damping_sq, &mut self.l, &mut self.inverse_diagonal)
-            {
-                return;
-            }
-            self.report.smallest_singular_value = bound.sqrt();
-            self.report.damping = max_damping;
-            self.valid = true;
-            return;
-        }
         // Far from a singularity a bound from the factor proves that no damping is due, and the
         // inverse iteration is skipped.
         let enough = threshold * threshold;
@@ -1124,10 +1131,11 @@ mod tests {
     fn constant_damping_is_classic_damped_least_squares() {
         use nalgebra::{DMatrix, DVector};
         let lambda = 0.01;
-        for (seed, rows, shrink) in [
-            (11, Components::ALL, 1.0),
-            (12, Components::ALL, 1e-3),
-            (13, Components::POSITION, 1.0),
+        for (seed, rows, shrink, rank) in [
+            (11, Components::ALL, 1.0, 6),
+            (12, Components::ALL, 1e-3, 6),
+            (14, Components::ALL, 0.0, 6),
+            (13, Components::POSITION, 1.0, 3),
         ] {
             let mut j = sample(7, seed);
             for c in 0..7 {
@@ -1136,8 +1144,15 @@ mod tests {
             let mut inv = RowInverse::new(InverseMethod::constant_damping(lambda));
             let rep = inv.factor(&j, rows);
             assert_eq!(rep.damping, lambda);
+            assert_eq!(rep.rank, rank, "{seed}");
             let sel: Vec<usize> = (0..6).filter(|r| rows.contains_row(*r)).collect();
             let m = DMatrix::from_fn(sel.len(), 7, |r, c| j[(sel[r], c)]);
+            // σ_min is bounded from below, never iterated.
+            let sigma = m.clone().svd(false, false).singular_values.min();
+            assert!(
+                rep.smallest_singular_value <= sigma + 1e-12,
+                "{seed}: {rep:?}"
+            );
             let gram =
                 &m * m.transpose() + DMatrix::identity(sel.len(), sel.len()) * lambda.powi(2);
             let y = Vector6::new(0.3, -0.2, 0.5, 0.1, -0.7, 0.25);
@@ -1153,7 +1168,8 @@ mod tests {
             }
             // The same through the dense inverse.
             let mut dense = crate::linalg::DenseInverse::new(inv.method(), 6);
-            assert_eq!(dense.factor(&m).damping, lambda);
+            let dense_report = dense.factor(&m);
+            assert_eq!((dense_report.damping, dense_report.rank), (lambda, rank));
             let mut out = vec![0.0; 7];
             dense.add_pinv(&m, ysel.as_slice(), &mut out);
             for c in 0..7 {
