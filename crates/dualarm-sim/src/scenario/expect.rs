@@ -40,6 +40,10 @@ pub enum Metric {
     MinRelativeSingularValue,
     /// `max_damping`.
     MaxDamping,
+    /// `max_bound_violation_rad` (rad): how far a limited joint went beyond its limits (0: kept).
+    MaxBoundViolation,
+    /// `time_saturated_s` (s): time in which hard bounds changed the command.
+    TimeSaturated,
     /// `max_internal_force_n` (N): physics runs only ([`crate::sim::wrench`]).
     MaxInternalForce,
     /// `rms_internal_force_n` (N): physics runs only.
@@ -83,6 +87,12 @@ pub enum Metric {
         level: usize,
         /// The count of steps not met rather than the largest residual.
         steps_not_met: bool,
+    },
+    /// The smallest scale factor hard bounds gave a priority level (from 1):
+    /// `level_<k>_min_scale` (1: never scaled).
+    LevelScale {
+        /// The level, from 1.
+        level: usize,
     },
 }
 
@@ -131,7 +141,7 @@ impl TaskError {
 
 impl Metric {
     /// Every scalar of a summary, in the order of `summary.json`.
-    pub const SCALARS: [Metric; 14] = [
+    pub const SCALARS: [Metric; 16] = [
         Metric::MaxRelativePositionError,
         Metric::MaxRelativeOrientationError,
         Metric::MaxPathError,
@@ -146,6 +156,8 @@ impl Metric {
         Metric::FailedSteps,
         Metric::MinRelativeSingularValue,
         Metric::MaxDamping,
+        Metric::MaxBoundViolation,
+        Metric::TimeSaturated,
     ];
 
     /// The scalars of physics runs only (`[robot] model = "mujoco"`; absent from other summaries).
@@ -175,6 +187,8 @@ impl Metric {
             Metric::FailedSteps => "failed_steps",
             Metric::MinRelativeSingularValue => "min_relative_singular_value",
             Metric::MaxDamping => "max_damping",
+            Metric::MaxBoundViolation => "max_bound_violation_rad",
+            Metric::TimeSaturated => "time_saturated_s",
             Metric::MaxInternalForce => "max_internal_force_n",
             Metric::RmsInternalForce => "rms_internal_force_n",
             Metric::MaxInternalTorque => "max_internal_torque_nm",
@@ -183,6 +197,7 @@ impl Metric {
             Metric::JointMargin { .. }
             | Metric::Relative { .. }
             | Metric::Task { .. }
+            | Metric::LevelScale { .. }
             | Metric::Level { .. } => return None,
         })
     }
@@ -228,6 +243,17 @@ impl Metric {
             return None;
         }
         if let Some(rest) = name.strip_prefix("level_") {
+            if let Some(digits) = rest.strip_suffix("_min_scale") {
+                if digits.is_empty()
+                    || digits.starts_with('0')
+                    || !digits.bytes().all(|b| b.is_ascii_digit())
+                {
+                    return None;
+                }
+                return Some(Metric::LevelScale {
+                    level: digits.parse().ok()?,
+                });
+            }
             for (suffix, steps_not_met) in [("_max_residual", false), ("_steps_not_met", true)] {
                 if let Some(digits) = rest.strip_suffix(suffix) {
                     if digits.is_empty()
@@ -271,6 +297,7 @@ impl Metric {
             "task_<name>_<max|final>_<position_error_m|orientation_error_rad|joint_error_rad>",
             "level_<k>_max_residual",
             "level_<k>_steps_not_met",
+            "level_<k>_min_scale",
         ]);
         s.join(", ")
     }
@@ -317,6 +344,7 @@ impl std::fmt::Display for Metric {
                     "max_residual"
                 }
             ),
+            Metric::LevelScale { level } => write!(f, "level_{level}_min_scale"),
             m => f.write_str(m.key().unwrap_or_default()),
         }
     }
