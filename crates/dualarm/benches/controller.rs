@@ -209,7 +209,13 @@ fn three_levels(form: HierarchyForm, bounds: Bounds) -> CircleLoop {
             config.bounds = Some(b);
         }
     }
-    let mut s = setup(&arms, config, &pair::EXPERIMENT_Q_A, &pair::EXPERIMENT_Q_B, 0.02);
+    let mut s = setup(
+        &arms,
+        config,
+        &pair::EXPERIMENT_Q_A,
+        &pair::EXPERIMENT_Q_B,
+        0.02,
+    );
     let status = s.tick();
     match bounds {
         Bounds::Off => assert!(!status.bounds.enabled),

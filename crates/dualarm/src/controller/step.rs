@@ -10,7 +10,8 @@ use crate::controller::stack::{ConfigError, StackConfig, TargetError, MAX_LEVELS
 use crate::controller::task::{check_pose, Target, Task, TaskKind};
 use crate::kinematics::{Rig, RigData};
 use crate::linalg::{
-    Hierarchy, HierarchyForm, Level, LevelReport, LevelShape, RowInverse, TaskMatrix, VelocityBox,
+    Hierarchy, HierarchyForm, Level, LevelReport, LevelShape, RowInverse, TaskInverse, TaskMatrix,
+    VelocityBox,
 };
 use crate::spatial::{orientation_error, Components, Pose, Twist};
 
@@ -166,6 +167,9 @@ struct LimitState {
     limited_arms: ArmSet,
     own_rows: Vec<Components>,
     own_inverses: Vec<RowInverse>,
+    /// Per arm, paper form: the level whose only task is the arm's tool pose on its own-task rows,
+    /// whose factor is therefore the own-task projector's (used instead of factoring it again).
+    own_level: Vec<Option<usize>>,
     weights: Vec<f64>,
     repulsive: Vec<f64>,
     promoted_part: Vec<f64>,
@@ -338,10 +342,23 @@ impl Controller {
                 if limited_arms.iter().any(|a| promoted.contains(a)) {
                     levels[term.promote_to].joint_velocity = Some(vec![0.0; n]);
                 }
+                let mut own_level = vec![None; rig.arm_count()];
                 if config.form == HierarchyForm::Paper {
                     levels[innermost].joint_velocity = Some(vec![0.0; n]);
                     for arm in limited_arms.iter().filter(|a| !promoted.contains(*a)) {
-                        world_needed = world_needed.with(arm);
+                        own_level[arm] = slots.iter().find_map(|slot| match slot.kind {
+                            SlotKind::Tool { arm: a }
+                                if a == arm
+                                    && slot.native
+                                    && slot.components == term.own_task_rows[arm] =>
+                            {
+                                Some(slot.level)
+                            }
+                            _ => None,
+                        });
+                        if own_level[arm].is_none() {
+                            world_needed = world_needed.with(arm);
+                        }
                     }
                 }
                 Some(LimitState {
@@ -352,6 +369,7 @@ impl Controller {
                     limited_arms,
                     own_rows: term.own_task_rows.clone(),
                     own_inverses: vec![RowInverse::new(config.inverse); rig.arm_count()],
+                    own_level,
                     weights: vec![0.0; n],
                     repulsive: vec![0.0; n],
                     promoted_part: vec![0.0; n],
@@ -493,15 +511,35 @@ impl Controller {
             lim.repulsion(rig, q, &mut status);
             match config.form {
                 HierarchyForm::Paper => {
+                    if lim.own_level.iter().any(Option::is_some) {
+                        // The levels factored now, so that an arm whose task is a level takes its
+                        // own-task projector from that level's factor (the solve reuses them).
+                        let views = level_views(levels);
+                        if hierarchy.factor(&views[..levels.len()]).is_err() {
+                            out.fill(0.0);
+                            status.outcome = StepOutcome::Internal;
+                            return status;
+                        }
+                    }
                     // The own-task projection P_X of eq. (16) on each non-promoted arm's part.
                     for arm in lim.limited_arms.iter() {
                         if lim.promoted.contains(arm) {
                             continue;
                         }
+                        let part = &mut lim.lower_part[rig.joints(arm)];
+                        if let Some(level) = lim.own_level[arm] {
+                            if let (
+                                Some(TaskInverse::Six(inverse)),
+                                TaskMatrix::Six { matrix, .. },
+                            ) = (hierarchy.inverse(level), &levels[level].matrix)
+                            {
+                                inverse.project_columns(matrix, rig.offset(arm), part);
+                            }
+                            continue;
+                        }
                         let jacobian = &world_jacobians[arm];
                         lim.own_inverses[arm].factor(jacobian, lim.own_rows[arm]);
-                        lim.own_inverses[arm]
-                            .project(jacobian, &mut lim.lower_part[rig.joints(arm)]);
+                        lim.own_inverses[arm].project(jacobian, part);
                     }
                     let innermost = levels.len() - 1;
                     if lim.promote_to == innermost {
@@ -531,14 +569,7 @@ impl Controller {
             }
         }
 
-        let views: [Level<'_>; MAX_LEVELS] = std::array::from_fn(|i| {
-            let b = &levels[i.min(level_count - 1)];
-            Level {
-                jacobian: &b.matrix,
-                desired: &b.desired,
-                joint_velocity: b.joint_velocity.as_deref(),
-            }
-        });
+        let views = level_views(levels);
         let views = &views[..level_count];
         if let Some(bounds) = bounds.as_mut() {
             let report = bounds.update(q);
@@ -805,6 +836,18 @@ impl Controller {
     pub fn dof(&self) -> usize {
         self.rig.dof()
     }
+}
+
+/// The levels as the hierarchy reads them (the first `levels.len()` of the array).
+fn level_views(levels: &[LevelBuffers]) -> [Level<'_>; MAX_LEVELS] {
+    std::array::from_fn(|i| {
+        let b = &levels[i.min(levels.len() - 1)];
+        Level {
+            jacobian: &b.matrix,
+            desired: &b.desired,
+            joint_velocity: b.joint_velocity.as_deref(),
+        }
+    })
 }
 
 fn copy(target: &mut Option<Vec<f64>>, values: &[f64]) {

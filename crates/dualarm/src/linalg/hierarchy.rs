@@ -159,6 +159,8 @@ pub struct Hierarchy {
     /// Paper form, SNS: per level `J_i·P₁···P_{i−1}` and its inverse.
     paper_projected: Vec<TaskMatrix>,
     paper_inverses: Vec<TaskInverse>,
+    /// Paper form: how many levels [`Hierarchy::factor`] factored for the next solve (0: none).
+    factored: usize,
 }
 
 impl Hierarchy {
@@ -208,6 +210,7 @@ impl Hierarchy {
                     .collect(),
                 HierarchyForm::Exact => Vec::new(),
             },
+            factored: 0,
         }
     }
 
@@ -227,6 +230,17 @@ impl Hierarchy {
         bottom: Option<&[f64]>,
         out: &[f64],
     ) -> Result<(), HierarchyError> {
+        self.check_levels(levels)?;
+        let n = self.n;
+        if out.len() != n || bottom.is_some_and(|b| b.len() != n) {
+            return Err(HierarchyError::Shape {
+                level: levels.len(),
+            });
+        }
+        Ok(())
+    }
+
+    fn check_levels(&self, levels: &[Level<'_>]) -> Result<(), HierarchyError> {
         if levels.len() > self.inverses.len() {
             return Err(HierarchyError::TooManyLevels {
                 given: levels.len(),
@@ -244,12 +258,32 @@ impl Hierarchy {
                 return Err(HierarchyError::Shape { level: i });
             }
         }
-        if out.len() != n || bottom.is_some_and(|b| b.len() != n) {
-            return Err(HierarchyError::Shape {
-                level: levels.len(),
-            });
-        }
         Ok(())
+    }
+
+    /// Paper form: factorises the levels' Jacobians now, as the next [`Hierarchy::solve`] (or
+    /// [`Hierarchy::solve_bounded`]) would, and lets it use these factors instead: a caller that
+    /// needs a level's inverse before the solve ([`Hierarchy::inverse`], e.g. for a projector onto
+    /// the null space of one arm's task that is also a level) gets the very factor the solve uses,
+    /// at no extra cost. The levels' Jacobians must not change until that solve. The exact form
+    /// factors the projected Jacobians inside its solve: there this does nothing.
+    pub fn factor(&mut self, levels: &[Level<'_>]) -> Result<(), HierarchyError> {
+        self.factored = 0;
+        if self.form != HierarchyForm::Paper {
+            return Ok(());
+        }
+        self.check_levels(levels)?;
+        for (i, level) in levels.iter().enumerate() {
+            self.reports[i].inverse = self.inverses[i].factor(level.jacobian);
+        }
+        self.factored = levels.len();
+        Ok(())
+    }
+
+    /// The inverse of level `level` from the last [`Hierarchy::factor`] or solve: of `J_i` (paper
+    /// form) or of `J_i·Pᴬ_{i−1}` (exact form).
+    pub fn inverse(&self, level: usize) -> Option<&TaskInverse> {
+        self.inverses.get(level)
     }
 
     /// Solves the hierarchy for `levels` (highest priority first) and the lowest-priority
@@ -261,6 +295,8 @@ impl Hierarchy {
         bottom: Option<&[f64]>,
         out: &mut [f64],
     ) -> Result<(), HierarchyError> {
+        // Factors from `factor` serve the next solve only, and only for as many levels.
+        let factored = std::mem::take(&mut self.factored) == levels.len();
         if let Err(e) = self.check(levels, bottom, out) {
             out.fill(0.0);
             self.levels_used = 0;
@@ -272,7 +308,7 @@ impl Hierarchy {
             report.saturated = 0;
         }
         match self.form {
-            HierarchyForm::Paper => self.solve_paper(levels, bottom, out),
+            HierarchyForm::Paper => self.solve_paper(levels, bottom, out, factored),
             HierarchyForm::Exact => self.solve_exact(levels, bottom, out),
         }
         Ok(())
@@ -304,6 +340,7 @@ impl Hierarchy {
         if bounds.lower.len() != self.n || bounds.upper.len() != self.n {
             out.fill(0.0);
             self.levels_used = 0;
+            self.factored = 0;
             return Err(HierarchyError::Shape {
                 level: levels.len(),
             });
@@ -478,11 +515,19 @@ impl Hierarchy {
         }
     }
 
-    fn solve_paper(&mut self, levels: &[Level<'_>], bottom: Option<&[f64]>, out: &mut [f64]) {
+    fn solve_paper(
+        &mut self,
+        levels: &[Level<'_>],
+        bottom: Option<&[f64]>,
+        out: &mut [f64],
+        factored: bool,
+    ) {
         // The levels' own Jacobians are used as they are: no copy.
-        for (i, level) in levels.iter().enumerate() {
-            let report = self.inverses[i].factor(level.jacobian);
-            self.reports[i].inverse = report;
+        if !factored {
+            for (i, level) in levels.iter().enumerate() {
+                let report = self.inverses[i].factor(level.jacobian);
+                self.reports[i].inverse = report;
+            }
         }
         // Innermost first: t = u_∞; t ← J_i⁺v_i + u_i + P_i·t.
         let mut zero = match bottom {

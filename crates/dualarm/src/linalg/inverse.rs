@@ -700,6 +700,29 @@ impl RowInverse {
         }
     }
 
+    /// `x ← (I − J_X⁺J_X)·x` for `J_X` the columns `first..first + x.len()` of `j`, when this is the
+    /// factor of `j` and `j` has no other non-zero column (one arm's tool task in a level over a
+    /// whole rig): the arm's own-task projector, with the arithmetic of [`RowInverse::project`] on
+    /// `J_X` alone.
+    pub fn project_columns(&self, j: &Matrix6xX<f64>, first: usize, x: &mut [f64]) {
+        if !self.valid || first + x.len() > j.ncols() {
+            return;
+        }
+        let mut y = Vector6::zeros();
+        for (c, &xc) in x.iter().enumerate() {
+            y += j.column(first + c) * xc;
+        }
+        for r in 0..6 {
+            if !self.rows.contains_row(r) {
+                y[r] = 0.0;
+            }
+        }
+        self.solve_gram(&mut y);
+        for (c, o) in x.iter_mut().enumerate() {
+            *o -= j.column(first + c).dot(&y);
+        }
+    }
+
     /// The row mask of the last factorisation.
     pub fn rows(&self) -> Components {
         self.rows

@@ -403,3 +403,57 @@ fn levels_that_do_not_fit_are_an_error_and_a_zero_command() {
         })
     ));
 }
+
+/// `Hierarchy::factor` then `solve` gives the command of `solve` alone, bit for bit, and the
+/// factor it exposes projects one arm's columns exactly as that arm's own Jacobian factored alone
+/// (how the controller takes the paper's `P_A` from the level of arm A's task instead of factoring
+/// it twice). Near singularities too, where the damped inverse iterates and damps.
+#[test]
+fn a_level_factored_before_the_solve_serves_the_solve_and_an_own_task_projector_bit_for_bit() {
+    use dualarm::linalg::{RowInverse, TaskInverse};
+    let mut rng = Rng::new(17);
+    let (n, n_a) = (13, 6);
+    for method in [InverseMethod::EXACT, InverseMethod::DAMPED] {
+        let mut together = Hierarchy::new(n, &TWO, HierarchyForm::Paper, method);
+        let mut alone = Hierarchy::new(n, &TWO, HierarchyForm::Paper, method);
+        let mut own = RowInverse::new(method);
+        for step in 0..200 {
+            let j1 = random_matrix(n, &mut rng);
+            // Level 2: arm A's task, zero on arm B's columns; every tenth step near singular.
+            let mut j_a = Matrix6xX::from_fn(n_a, |_, _| rng.range(-1.0, 1.0));
+            if step % 10 == 0 {
+                for c in 0..n_a {
+                    j_a[(5, c)] = j_a[(4, c)] + 1e-3 * j_a[(5, c)];
+                }
+            }
+            let mut j2 = Matrix6xX::zeros(n);
+            j2.columns_mut(0, n_a).copy_from(&j_a);
+            let (v1, v2) = (random_vector(&mut rng), random_vector(&mut rng));
+            let z_a: Vec<f64> = (0..n_a).map(|_| rng.range(-1.0, 1.0)).collect();
+            let (t1, t2) = (six(&j1, Components::ALL), six(&j2, Components::ALL));
+            let mut u2 = vec![0.0; n];
+            // Through the level's factor …
+            let levels = two_levels((&t1, &v1), (&t2, &v2), None);
+            together.factor(&levels).unwrap();
+            let mut shared = z_a.clone();
+            match together.inverse(1) {
+                Some(TaskInverse::Six(inverse)) => inverse.project_columns(&j2, 0, &mut shared),
+                _ => panic!("a six-row level"),
+            }
+            u2[..n_a].copy_from_slice(&shared);
+            let levels = two_levels((&t1, &v1), (&t2, &v2), Some(&u2[..]));
+            let mut q_together = vec![0.0; n];
+            together.solve(&levels, None, &mut q_together).unwrap();
+            // … and factored again, as before.
+            own.factor(&j_a, Components::ALL);
+            let mut separate = z_a.clone();
+            own.project(&j_a, &mut separate);
+            let mut q_alone = vec![0.0; n];
+            alone.solve(&levels, None, &mut q_alone).unwrap();
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&shared), bits(&separate), "{method:?}, step {step}");
+            assert_eq!(bits(&q_together), bits(&q_alone), "{method:?}, step {step}");
+            assert_eq!(together.reports(), alone.reports());
+        }
+    }
+}
