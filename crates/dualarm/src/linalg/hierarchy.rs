@@ -589,19 +589,50 @@ impl Hierarchy {
             {
                 *target = *rows;
             }
-            for r in 0..level.jacobian.height() {
-                if !level.jacobian.is_selected(r) {
-                    for c in 0..n {
-                        projected.set(r, c, 0.0);
+            let six_above = inverses_above
+                .iter()
+                .zip(projected_above.iter())
+                .all(|p| matches!(p, (TaskInverse::Six(_), TaskMatrix::Six { .. })));
+            match (level.jacobian, &mut *projected) {
+                (
+                    TaskMatrix::Six {
+                        matrix: source,
+                        rows,
+                    },
+                    TaskMatrix::Six { matrix: target, .. },
+                ) if six_above => {
+                    // Six-row levels all the way up: the rows projected side by side, each with
+                    // the arithmetic of projecting it alone.
+                    for r in 0..6 {
+                        let selected = rows.contains_row(r);
+                        for c in 0..n {
+                            target[(r, c)] = if selected { source[(r, c)] } else { 0.0 };
+                        }
                     }
-                    continue;
+                    for (inverse, matrix) in inverses_above.iter().zip(projected_above.iter()) {
+                        if let (TaskInverse::Six(inverse), TaskMatrix::Six { matrix, .. }) =
+                            (inverse, matrix)
+                        {
+                            inverse.project_rows(matrix, target, *rows);
+                        }
+                    }
                 }
-                for c in 0..n {
-                    self.row_buffer[c] = level.jacobian.get(r, c);
-                }
-                project_through(inverses_above, projected_above, &mut self.row_buffer);
-                for c in 0..n {
-                    projected.set(r, c, self.row_buffer[c]);
+                _ => {
+                    for r in 0..level.jacobian.height() {
+                        if !level.jacobian.is_selected(r) {
+                            for c in 0..n {
+                                projected.set(r, c, 0.0);
+                            }
+                            continue;
+                        }
+                        for c in 0..n {
+                            self.row_buffer[c] = level.jacobian.get(r, c);
+                        }
+                        project_through(inverses_above, projected_above, &mut self.row_buffer);
+                        for c in 0..n {
+                            projected.set(r, c, self.row_buffer[c]);
+                        }
+                    }
                 }
             }
             self.reports[i].inverse = inverse.factor(projected);

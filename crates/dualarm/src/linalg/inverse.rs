@@ -723,6 +723,79 @@ impl RowInverse {
         }
     }
 
+    /// Each row r of `m` in `rows`, as a vector of the joints, replaced by `(I − J⁺J)·m_r` (this
+    /// factor's projector, `j` the matrix it factored): what [`RowInverse::project`] does to each
+    /// row alone, bit for bit, the rows' chains of dependent operations overlapped. Rows outside
+    /// `rows` are left as they are.
+    pub fn project_rows(&self, j: &Matrix6xX<f64>, m: &mut Matrix6xX<f64>, rows: Components) {
+        if !self.valid || m.ncols() != j.ncols() {
+            return;
+        }
+        let mut y = [Vector6::<f64>::zeros(); 6];
+        for c in 0..j.ncols() {
+            let column = j.column(c);
+            for (r, y) in y.iter_mut().enumerate() {
+                if rows.contains_row(r) {
+                    *y += column * m[(r, c)];
+                }
+            }
+        }
+        for y in &mut y {
+            for k in 0..6 {
+                if !self.rows.contains_row(k) {
+                    y[k] = 0.0;
+                }
+            }
+        }
+        self.solve_gram_rows(&mut y, rows);
+        for c in 0..j.ncols() {
+            let column = j.column(c);
+            for (r, y) in y.iter().enumerate() {
+                if rows.contains_row(r) {
+                    m[(r, c)] -= column.dot(y);
+                }
+            }
+        }
+    }
+
+    /// [`RowInverse::solve_gram`] of the vectors `ys[r]`, r in `which`, each with its arithmetic,
+    /// side by side.
+    fn solve_gram_rows(&self, ys: &mut [Vector6<f64>; 6], which: Components) {
+        let r = self.r;
+        if !self.valid || self.k != r {
+            for (i, y) in ys.iter_mut().enumerate() {
+                if which.contains_row(i) {
+                    self.solve_gram(y);
+                }
+            }
+            return;
+        }
+        let mut xs = [[0.0; 6]; 6];
+        for (x, y) in xs.iter_mut().zip(ys.iter()) {
+            for p in 0..r {
+                x[p] = y[self.index[self.permutation[p]]];
+            }
+        }
+        match r {
+            6 => triangular_solve_many_n::<6>(&self.l, &self.inverse_diagonal, &mut xs),
+            5 => triangular_solve_many_n::<5>(&self.l, &self.inverse_diagonal, &mut xs),
+            4 => triangular_solve_many_n::<4>(&self.l, &self.inverse_diagonal, &mut xs),
+            3 => triangular_solve_many_n::<3>(&self.l, &self.inverse_diagonal, &mut xs),
+            2 => triangular_solve_many_n::<2>(&self.l, &self.inverse_diagonal, &mut xs),
+            1 => triangular_solve_many_n::<1>(&self.l, &self.inverse_diagonal, &mut xs),
+            _ => {}
+        }
+        for (i, (x, y)) in xs.iter().zip(ys.iter_mut()).enumerate() {
+            if !which.contains_row(i) {
+                continue;
+            }
+            y.fill(0.0);
+            for p in 0..r {
+                y[self.index[self.permutation[p]]] = x[p];
+            }
+        }
+    }
+
     /// The row mask of the last factorisation.
     pub fn rows(&self) -> Components {
         self.rows
@@ -940,6 +1013,44 @@ fn triangular_solve_pair_n<const N: usize>(
         }
         y[i] = s * inverse_diagonal[i];
         z[i] = t * inverse_diagonal[i];
+    }
+}
+
+/// [`triangular_solve_n`] of six right-hand sides at once, each with the arithmetic of solving it
+/// alone.
+#[inline(always)]
+fn triangular_solve_many_n<const N: usize>(
+    l: &Square,
+    inverse_diagonal: &[f64; 6],
+    ys: &mut [[f64; 6]; 6],
+) {
+    for i in 0..N {
+        let mut s = [0.0; 6];
+        for (s, y) in s.iter_mut().zip(ys.iter()) {
+            *s = y[i];
+        }
+        for k in 0..i {
+            for (s, y) in s.iter_mut().zip(ys.iter()) {
+                *s -= l[i][k] * y[k];
+            }
+        }
+        for (s, y) in s.iter().zip(ys.iter_mut()) {
+            y[i] = s * inverse_diagonal[i];
+        }
+    }
+    for i in (0..N).rev() {
+        let mut s = [0.0; 6];
+        for (s, y) in s.iter_mut().zip(ys.iter()) {
+            *s = y[i];
+        }
+        for k in i + 1..N {
+            for (s, y) in s.iter_mut().zip(ys.iter()) {
+                *s -= l[k][i] * y[k];
+            }
+        }
+        for (s, y) in s.iter().zip(ys.iter_mut()) {
+            y[i] = s * inverse_diagonal[i];
+        }
     }
 }
 
