@@ -229,6 +229,26 @@ impl DenseInverse {
             return;
         }
         let regularisation = 1e-14 * trace;
+        if threshold == f64::INFINITY {
+            // Constant damping: one factor of G + λ²I (the regularisation alone if λ = 0), and the
+            // bound on σ_min from it less the shift.
+            let damping_sq = max_damping * max_damping;
+            let shift = if damping_sq > 0.0 {
+                damping_sq
+            } else {
+                regularisation
+            };
+            self.l[..cap * cap].copy_from_slice(&self.gram[..cap * cap]);
+            if !cholesky_in_place(&mut self.l, cap, r, shift, &mut self.inverse_diagonal) {
+                return;
+            }
+            self.report.rank = r.min(u8::MAX as usize) as u8;
+            let bound = self.smallest_eigenvalue_bound(trace, shift, 0.0);
+            self.report.smallest_singular_value = bound.sqrt();
+            self.report.damping = max_damping;
+            self.valid = true;
+            return;
+        }
         self.l[..cap * cap].copy_from_slice(&self.gram[..cap * cap]);
         if !cholesky_in_place(
             &mut self.l,

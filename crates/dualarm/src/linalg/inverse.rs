@@ -46,9 +46,12 @@ pub enum InverseMethod {
         relative_tolerance: f64,
     },
     /// Singularity-robust damped least squares with damping rising smoothly as σ_min falls below
-    /// `threshold`: `λ² = max_damping²·(1 − (σ_min/threshold)²)`.
+    /// `threshold`: `λ² = max_damping²·(1 − (σ_min/threshold)²)`. With `threshold = +∞` the formula
+    /// gives `λ = max_damping` everywhere: classic damped least squares with constant damping
+    /// ([`InverseMethod::constant_damping`]), whose σ_min is then only bounded, never iterated.
     Damped {
-        /// ε: the smallest singular value (in the Jacobian's units) below which damping starts.
+        /// ε: the smallest singular value (in the Jacobian's units) below which damping starts;
+        /// `+∞` for constant damping.
         threshold: f64,
         /// λ_max: the damping at a singularity (same units as the singular values).
         max_damping: f64,
@@ -67,8 +70,19 @@ impl InverseMethod {
         max_damping: 0.04,
     };
 
-    /// Checks that the parameters are finite, the tolerance and threshold positive and the maximum
-    /// damping non-negative; the error names the bad one.
+    /// Damped least squares with the constant damping λ = `damping` (in the Jacobian's units):
+    /// `J⁺ = Jᵀ·(J·Jᵀ + λ²I)⁻¹` at every configuration (Nakamura-Hanafusa, Wampler), the damped
+    /// method with `threshold = +∞`.
+    pub const fn constant_damping(damping: f64) -> InverseMethod {
+        InverseMethod::Damped {
+            threshold: f64::INFINITY,
+            max_damping: damping,
+        }
+    }
+
+    /// Checks that the parameters are finite (a damping threshold may be `+∞`: constant damping),
+    /// the tolerance and threshold positive and the maximum damping non-negative; the error names
+    /// the bad one.
     pub fn validate(&self) -> Result<(), InverseError> {
         match *self {
             InverseMethod::Exact { relative_tolerance } => {
@@ -84,11 +98,12 @@ impl InverseMethod {
                 threshold,
                 max_damping,
             } => {
-                if !(threshold.is_finite() && threshold > 0.0) {
+                // +∞ is constant damping.
+                if threshold.is_nan() || threshold <= 0.0 {
                     return Err(InverseError {
                         field: "threshold",
                         value: threshold,
-                        expected: "finite and > 0",
+                        expected: "> 0 (+inf: constant damping)",
                     });
                 }
                 if !(max_damping.is_finite() && max_damping >= 0.0) {
@@ -130,7 +145,9 @@ pub struct InverseReport {
     /// The task dimension r (selected rows).
     pub rows: u8,
     /// The numerical rank: the pivots of the rank-revealing factorisation above the tolerance
-    /// (exact), or the Cholesky pivots of G above `(1e-9·σ̂_max)²` (damped; σ̂_max² = tr G).
+    /// (exact), or the Cholesky pivots of G above `(1e-9·σ̂_max)²` (damped; σ̂_max² = tr G). With
+    /// constant damping r: no direction is dropped (how near to singular the rows are is in
+    /// `smallest_singular_value`).
     pub rank: u8,
     /// σ_min of J over the selected rows. Where it matters it is computed by inverse iteration
     /// (from the warm start and from a fixed start, to about 1e-9 near a singularity): when the
@@ -138,7 +155,7 @@ pub struct InverseReport {
     /// (exact method). Elsewhere it is a guaranteed lower bound (from det and trace of G, or
     /// `1/√tr(G⁻¹)`, within √r of σ_min),
     /// which proves that no damping is due. At a rank deficiency (exact method) it is the square root
-    /// of the first dropped pivot.
+    /// of the first dropped pivot. With constant damping always that lower bound.
     pub smallest_singular_value: f64,
     /// The damping λ applied (0 with the exact method or away from singularities).
     pub damping: f64,
@@ -265,6 +282,22 @@ impl RowInverse {
         // σ_max is estimated by the largest row norm of J (within a factor √r of it).
         let tolerance = (relative_tolerance * largest_diagonal.sqrt()).max(1e-12);
         let tolerance_sq = tolerance * tolerance;
+        let refine_below = 1e-6 * largest_diagonal;
+        // Far from a rank deficiency, a plain Cholesky factor certifies it: every pivot of the
+        // pivoted factorisation is at least λ_min, so a bound λ_min > tol² proves full rank, and
+        // then G⁺ = G⁻¹ needs no pivoting.
+        let full_rank = match r {
+            6 => self.factor_full_rank_n::<6>(gram, refine_below.max(tolerance_sq)),
+            5 => self.factor_full_rank_n::<5>(gram, refine_below.max(tolerance_sq)),
+            4 => self.factor_full_rank_n::<4>(gram, refine_below.max(tolerance_sq)),
+            3 => self.factor_full_rank_n::<3>(gram, refine_below.max(tolerance_sq)),
+            2 => self.factor_full_rank_n::<2>(gram, refine_below.max(tolerance_sq)),
+            1 => self.factor_full_rank_n::<1>(gram, refine_below.max(tolerance_sq)),
+            _ => false,
+        };
+        if full_rank {
+            return;
+        }
         for p in 0..r {
             self.permutation[p] = p;
         }
@@ -323,7 +356,6 @@ impl RowInverse {
             }
             self.report.smallest_singular_value = residual_pivot.sqrt();
         } else {
-            let refine_below = 1e-6 * largest_diagonal;
             let trace: f64 = (0..r).map(|i| gram[i][i]).sum();
             let bound = self.smallest_eigenvalue_bound(trace, 0.0, refine_below);
             self.report.smallest_singular_value = if bound >= refine_below {
@@ -336,8 +368,45 @@ impl RowInverse {
         self.valid = true;
     }
 
+    /// The exact inverse's fast path for r = N: an unpivoted Cholesky factor of G and a bound
+    /// `λ_min(G) ≥ enough` from it. False (and nothing reported) when either fails.
+    #[inline(always)]
+    fn factor_full_rank_n<const N: usize>(&mut self, gram: &Square, enough: f64) -> bool {
+        if !cholesky_n::<N>(gram, 0.0, &mut self.l, &mut self.inverse_diagonal) {
+            return false;
+        }
+        let trace: f64 = (0..N).map(|i| gram[i][i]).sum();
+        let bound = self.smallest_eigenvalue_bound_n::<N>(trace, 0.0, enough);
+        if bound.is_nan() || bound < enough {
+            return false;
+        }
+        for p in 0..N {
+            self.permutation[p] = p;
+        }
+        self.k = N;
+        self.report.smallest_singular_value = bound.sqrt();
+        self.report.rank = N as u8;
+        self.valid = true;
+        true
+    }
+
     fn factor_damped(&mut self, gram: &Square, threshold: f64, max_damping: f64) {
-        let r = self.r;
+        // Fixed sizes let the compiler unroll the factorisations, bounds and solves.
+        match self.r {
+            6 => self.factor_damped_n::<6>(gram, threshold, max_damping),
+            5 => self.factor_damped_n::<5>(gram, threshold, max_damping),
+            4 => self.factor_damped_n::<4>(gram, threshold, max_damping),
+            3 => self.factor_damped_n::<3>(gram, threshold, max_damping),
+            2 => self.factor_damped_n::<2>(gram, threshold, max_damping),
+            1 => self.factor_damped_n::<1>(gram, threshold, max_damping),
+            _ => {}
+        }
+    }
+
+    /// [`RowInverse::factor_damped`] for r = N.
+    #[inline(always)]
+    fn factor_damped_n<const N: usize>(&mut self, gram: &Square, threshold: f64, max_damping: f64) {
+        let r = N;
         for p in 0..r {
             self.permutation[p] = p;
         }
@@ -349,9 +418,27 @@ impl RowInverse {
         }
         // A tiny regularisation keeps the factor defined at exact singularities.
         let regularisation = 1e-14 * trace;
-        if !cholesky(
+        if threshold == f64::INFINITY {
+            // Constant damping: one factor of G + λ²I (the regularisation alone if λ = 0), and the
+            // bound on σ_min from it less the shift.
+            let damping_sq = max_damping * max_damping;
+            let shift = if damping_sq > 0.0 {
+                damping_sq
+            } else {
+                regularisation
+            };
+            if !cholesky_n::<N>(gram, shift, &mut self.l, &mut self.inverse_diagonal) {
+                return;
+            }
+            self.report.rank = r as u8;
+            let bound = self.smallest_eigenvalue_bound_n::<N>(trace, shift, 0.0);
+            self.report.smallest_singular_value = bound.sqrt();
+            self.report.damping = max_damping;
+            self.valid = true;
+            return;
+        }
+        if !cholesky_n::<N>(
             gram,
-            r,
             regularisation,
             &mut self.l,
             &mut self.inverse_diagonal,
@@ -367,11 +454,11 @@ impl RowInverse {
         // Far from a singularity a bound from the factor proves that no damping is due, and the
         // inverse iteration is skipped.
         let enough = threshold * threshold;
-        let bound = self.smallest_eigenvalue_bound(trace, regularisation, enough);
+        let bound = self.smallest_eigenvalue_bound_n::<N>(trace, regularisation, enough);
         let sigma_min = if bound >= enough {
             bound.sqrt()
         } else {
-            self.smallest_eigenvalue(gram).sqrt()
+            self.smallest_eigenvalue_n::<N>(gram).sqrt()
         };
         let damping_sq = if sigma_min < threshold {
             let ratio = sigma_min / threshold;
@@ -380,9 +467,8 @@ impl RowInverse {
             0.0
         };
         if damping_sq > 0.0
-            && !cholesky(
+            && !cholesky_n::<N>(
                 gram,
-                r,
                 regularisation + damping_sq,
                 &mut self.l,
                 &mut self.inverse_diagonal,
@@ -405,7 +491,26 @@ impl RowInverse {
     ///
     /// The shift is subtracted from both; the larger bound is returned.
     fn smallest_eigenvalue_bound(&self, trace: f64, shift: f64, enough: f64) -> f64 {
-        let r = self.r;
+        match self.r {
+            6 => self.smallest_eigenvalue_bound_n::<6>(trace, shift, enough),
+            5 => self.smallest_eigenvalue_bound_n::<5>(trace, shift, enough),
+            4 => self.smallest_eigenvalue_bound_n::<4>(trace, shift, enough),
+            3 => self.smallest_eigenvalue_bound_n::<3>(trace, shift, enough),
+            2 => self.smallest_eigenvalue_bound_n::<2>(trace, shift, enough),
+            1 => self.smallest_eigenvalue_bound_n::<1>(trace, shift, enough),
+            _ => 0.0,
+        }
+    }
+
+    /// [`RowInverse::smallest_eigenvalue_bound`] for r = N.
+    #[inline(always)]
+    fn smallest_eigenvalue_bound_n<const N: usize>(
+        &self,
+        trace: f64,
+        shift: f64,
+        enough: f64,
+    ) -> f64 {
+        let r = N;
         let det: f64 = (0..r).map(|k| self.l[k][k] * self.l[k][k]).product();
         let mut first = det;
         if r > 1 {
@@ -422,7 +527,7 @@ impl RowInverse {
         if first >= enough {
             return first;
         }
-        let second = 1.0 / inverse_trace(&self.l, &self.inverse_diagonal, r) - shift;
+        let second = 1.0 / inverse_trace_n::<N>(&self.l, &self.inverse_diagonal) - shift;
         if second.is_finite() {
             first.max(second)
         } else {
@@ -437,49 +542,86 @@ impl RowInverse {
     /// Rayleigh quotient (≥ λ_min; error of order (λ_min/λ_next)⁶); the smaller one wins and becomes
     /// the next warm start. Runs only where the cheap bounds are inconclusive (σ_min < √r·ε).
     fn smallest_eigenvalue(&mut self, gram: &Square) -> f64 {
+        // Fixed sizes let the compiler unroll the solves of both starts and overlap them.
+        match self.r {
+            6 => self.smallest_eigenvalue_n::<6>(gram),
+            5 => self.smallest_eigenvalue_n::<5>(gram),
+            4 => self.smallest_eigenvalue_n::<4>(gram),
+            3 => self.smallest_eigenvalue_n::<3>(gram),
+            2 => self.smallest_eigenvalue_n::<2>(gram),
+            1 => self.smallest_eigenvalue_n::<1>(gram),
+            _ => 0.0,
+        }
+    }
+
+    /// [`RowInverse::smallest_eigenvalue`] for r = N. Both starts are iterated side by side: each
+    /// is a chain of dependent solves, and two independent chains take little longer than one.
+    /// The arithmetic of each start is that of iterating it alone.
+    #[inline(always)]
+    fn smallest_eigenvalue_n<const N: usize>(&mut self, gram: &Square) -> f64 {
         const GENERIC: [f64; 6] = [1.0, -0.83, 0.61, -0.47, 0.37, -0.29];
-        let r = self.r;
-        let warm = self.smallest_direction;
-        let mut best = f64::INFINITY;
-        let mut best_direction = GENERIC;
-        for start in [warm, GENERIC] {
-            let mut x = start;
-            let norm = (0..r).map(|i| x[i] * x[i]).sum::<f64>().sqrt();
-            if !(norm > 1e-6 && norm.is_finite()) {
-                continue;
+        let norm_of = |x: &[f64; 6]| (0..N).map(|i| x[i] * x[i]).sum::<f64>().sqrt();
+        let mut warm = self.smallest_direction;
+        let mut generic = GENERIC;
+        // A warm start of (almost) zero length is skipped; the generic one never is.
+        let warm_norm = norm_of(&warm);
+        let use_warm = warm_norm > 1e-6 && warm_norm.is_finite();
+        let generic_norm = norm_of(&generic);
+        for i in 0..N {
+            if use_warm {
+                warm[i] /= warm_norm;
             }
-            for v in x.iter_mut().take(r) {
-                *v /= norm;
+            generic[i] /= generic_norm;
+        }
+        for _ in 0..3 {
+            if use_warm {
+                triangular_solve_pair_n::<N>(
+                    &self.l,
+                    &self.inverse_diagonal,
+                    &mut warm,
+                    &mut generic,
+                );
+            } else {
+                triangular_solve_n::<N>(&self.l, &self.inverse_diagonal, &mut generic);
             }
-            let mut ok = true;
-            for _ in 0..3 {
-                triangular_solve(&self.l, &self.inverse_diagonal, r, &mut x);
-                let norm = (0..r).map(|i| x[i] * x[i]).sum::<f64>().sqrt();
-                if !(norm.is_finite() && norm > 0.0) {
-                    ok = false;
-                    break;
-                }
-                for v in x.iter_mut().take(r) {
-                    *v /= norm;
-                }
-            }
-            if !ok {
+            let (wn, gn) = (norm_of(&warm), norm_of(&generic));
+            // A start whose iterate vanishes or overflows: no estimate (the factor is unusable).
+            if (use_warm && !(wn.is_finite() && wn > 0.0)) || !(gn.is_finite() && gn > 0.0) {
                 return 0.0;
             }
-            // The Rayleigh quotient xᵀGx (pivot order).
+            for i in 0..N {
+                if use_warm {
+                    warm[i] /= wn;
+                }
+                generic[i] /= gn;
+            }
+        }
+        // The Rayleigh quotient xᵀGx (pivot order).
+        let rayleigh = |x: &[f64; 6]| {
             let mut q = 0.0;
-            for a in 0..r {
+            for a in 0..N {
                 let row = &gram[self.permutation[a]];
                 let mut s = 0.0;
-                for b in 0..r {
+                for b in 0..N {
                     s += row[self.permutation[b]] * x[b];
                 }
                 q += x[a] * s;
             }
+            q
+        };
+        let mut best = f64::INFINITY;
+        let mut best_direction = GENERIC;
+        if use_warm {
+            let q = rayleigh(&warm);
             if q < best {
                 best = q;
-                best_direction = x;
+                best_direction = warm;
             }
+        }
+        let q = rayleigh(&generic);
+        if q < best {
+            best = q;
+            best_direction = generic;
         }
         self.smallest_direction = best_direction;
         if best.is_finite() {
@@ -555,6 +697,102 @@ impl RowInverse {
         self.solve_gram(&mut y);
         for (c, o) in x.iter_mut().enumerate().take(j.ncols()) {
             *o -= j.column(c).dot(&y);
+        }
+    }
+
+    /// `x ← (I − J_X⁺J_X)·x` for `J_X` the columns `first..first + x.len()` of `j`, when this is the
+    /// factor of `j` and `j` has no other non-zero column (one arm's tool task in a level over a
+    /// whole rig): the arm's own-task projector, with the arithmetic of [`RowInverse::project`] on
+    /// `J_X` alone.
+    pub fn project_columns(&self, j: &Matrix6xX<f64>, first: usize, x: &mut [f64]) {
+        if !self.valid || first + x.len() > j.ncols() {
+            return;
+        }
+        let mut y = Vector6::zeros();
+        for (c, &xc) in x.iter().enumerate() {
+            y += j.column(first + c) * xc;
+        }
+        for r in 0..6 {
+            if !self.rows.contains_row(r) {
+                y[r] = 0.0;
+            }
+        }
+        self.solve_gram(&mut y);
+        for (c, o) in x.iter_mut().enumerate() {
+            *o -= j.column(first + c).dot(&y);
+        }
+    }
+
+    /// Each row r of `m` in `rows`, as a vector of the joints, replaced by `(I − J⁺J)·m_r` (this
+    /// factor's projector, `j` the matrix it factored): what [`RowInverse::project`] does to each
+    /// row alone, bit for bit, the rows' chains of dependent operations overlapped. Rows outside
+    /// `rows` are left as they are.
+    pub fn project_rows(&self, j: &Matrix6xX<f64>, m: &mut Matrix6xX<f64>, rows: Components) {
+        if !self.valid || m.ncols() != j.ncols() {
+            return;
+        }
+        let mut y = [Vector6::<f64>::zeros(); 6];
+        for c in 0..j.ncols() {
+            let column = j.column(c);
+            for (r, y) in y.iter_mut().enumerate() {
+                if rows.contains_row(r) {
+                    *y += column * m[(r, c)];
+                }
+            }
+        }
+        for y in &mut y {
+            for k in 0..6 {
+                if !self.rows.contains_row(k) {
+                    y[k] = 0.0;
+                }
+            }
+        }
+        self.solve_gram_rows(&mut y, rows);
+        for c in 0..j.ncols() {
+            let column = j.column(c);
+            for (r, y) in y.iter().enumerate() {
+                if rows.contains_row(r) {
+                    m[(r, c)] -= column.dot(y);
+                }
+            }
+        }
+    }
+
+    /// [`RowInverse::solve_gram`] of the vectors `ys[r]`, r in `which`, each with its arithmetic,
+    /// side by side.
+    fn solve_gram_rows(&self, ys: &mut [Vector6<f64>; 6], which: Components) {
+        let r = self.r;
+        if !self.valid || self.k != r {
+            for (i, y) in ys.iter_mut().enumerate() {
+                if which.contains_row(i) {
+                    self.solve_gram(y);
+                }
+            }
+            return;
+        }
+        let mut xs = [[0.0; 6]; 6];
+        for (x, y) in xs.iter_mut().zip(ys.iter()) {
+            for p in 0..r {
+                x[p] = y[self.index[self.permutation[p]]];
+            }
+        }
+        match r {
+            6 => triangular_solve_many_n::<6>(&self.l, &self.inverse_diagonal, &mut xs),
+            5 => triangular_solve_many_n::<5>(&self.l, &self.inverse_diagonal, &mut xs),
+            4 => triangular_solve_many_n::<4>(&self.l, &self.inverse_diagonal, &mut xs),
+            3 => triangular_solve_many_n::<3>(&self.l, &self.inverse_diagonal, &mut xs),
+            2 => triangular_solve_many_n::<2>(&self.l, &self.inverse_diagonal, &mut xs),
+            1 => triangular_solve_many_n::<1>(&self.l, &self.inverse_diagonal, &mut xs),
+            _ => {}
+        }
+        for (i, (x, y)) in xs.iter().zip(ys.iter_mut()).enumerate() {
+            if !which.contains_row(i) {
+                continue;
+            }
+            y.fill(0.0);
+            for p in 0..r {
+                y[self.index[self.permutation[p]]] = x[p];
+            }
         }
     }
 
@@ -650,27 +888,40 @@ fn cholesky_n<const N: usize>(
     let mut w = *a;
     let mut d = [0.0f64; 6];
     let mut inverse_d = [0.0f64; 6];
-    for k in 0..N {
-        let dk = w[k][k] + shift;
-        // Positive and finite (NaN fails both comparisons).
-        if !(dk > 0.0 && dk < f64::INFINITY) {
-            return false;
-        }
-        let inv = 1.0 / dk;
-        if inv.is_infinite() {
-            return false; // a subnormal pivot
-        }
-        d[k] = dk;
-        inverse_d[k] = inv;
-        for i in k + 1..N {
-            for m in k + 1..=i {
-                w[i][m] -= (w[i][k] * w[m][k]) * inv;
+    // One pivot, its index a literal: every loop below has constant bounds and is unrolled, so
+    // that the working matrix lives in registers rather than in memory (a rolled loop here costs
+    // twice the time of the factorisation's dependency chain).
+    macro_rules! pivot {
+        ($k:literal) => {
+            if $k < N {
+                let dk = w[$k][$k] + shift;
+                // Positive and finite (NaN fails both comparisons).
+                if !(dk > 0.0 && dk < f64::INFINITY) {
+                    return false;
+                }
+                let inv = 1.0 / dk;
+                if inv.is_infinite() {
+                    return false; // a subnormal pivot
+                }
+                d[$k] = dk;
+                inverse_d[$k] = inv;
+                for i in $k + 1..N {
+                    for m in $k + 1..=i {
+                        w[i][m] -= (w[i][$k] * w[m][$k]) * inv;
+                    }
+                }
+                for i in $k + 1..N {
+                    l[i][$k] = w[i][$k] * inv;
+                }
             }
-        }
-        for i in k + 1..N {
-            l[i][k] = w[i][k] * inv;
-        }
+        };
     }
+    pivot!(0);
+    pivot!(1);
+    pivot!(2);
+    pivot!(3);
+    pivot!(4);
+    pivot!(5);
     // Then L·D^½, with all square roots independent of each other.
     for k in 0..N {
         let s = d[k].sqrt();
@@ -685,18 +936,6 @@ fn cholesky_n<const N: usize>(
 
 /// `tr(G⁻¹) = ‖L⁻¹‖²_F` for `G = L·Lᵀ`, n×n, L lower-triangular with its reciprocal diagonal
 /// given, column by column of `L⁻¹` (forward substitution on the unit vectors).
-fn inverse_trace(l: &Square, inverse_diagonal: &[f64; 6], n: usize) -> f64 {
-    match n {
-        6 => inverse_trace_n::<6>(l, inverse_diagonal),
-        5 => inverse_trace_n::<5>(l, inverse_diagonal),
-        4 => inverse_trace_n::<4>(l, inverse_diagonal),
-        3 => inverse_trace_n::<3>(l, inverse_diagonal),
-        2 => inverse_trace_n::<2>(l, inverse_diagonal),
-        1 => inverse_trace_n::<1>(l, inverse_diagonal),
-        _ => f64::INFINITY,
-    }
-}
-
 #[inline(always)]
 fn inverse_trace_n<const N: usize>(l: &Square, inverse_diagonal: &[f64; 6]) -> f64 {
     let mut sum = 0.0;
@@ -745,6 +984,73 @@ fn triangular_solve_n<const N: usize>(l: &Square, inverse_diagonal: &[f64; 6], y
             s -= l[k][i] * y[k];
         }
         y[i] = s * inverse_diagonal[i];
+    }
+}
+
+/// [`triangular_solve_n`] of two right-hand sides at once, each with the arithmetic of solving it
+/// alone; the two chains of dependent operations overlap.
+#[inline(always)]
+fn triangular_solve_pair_n<const N: usize>(
+    l: &Square,
+    inverse_diagonal: &[f64; 6],
+    y: &mut [f64; 6],
+    z: &mut [f64; 6],
+) {
+    for i in 0..N {
+        let (mut s, mut t) = (y[i], z[i]);
+        for k in 0..i {
+            s -= l[i][k] * y[k];
+            t -= l[i][k] * z[k];
+        }
+        y[i] = s * inverse_diagonal[i];
+        z[i] = t * inverse_diagonal[i];
+    }
+    for i in (0..N).rev() {
+        let (mut s, mut t) = (y[i], z[i]);
+        for k in i + 1..N {
+            s -= l[k][i] * y[k];
+            t -= l[k][i] * z[k];
+        }
+        y[i] = s * inverse_diagonal[i];
+        z[i] = t * inverse_diagonal[i];
+    }
+}
+
+/// [`triangular_solve_n`] of six right-hand sides at once, each with the arithmetic of solving it
+/// alone.
+#[inline(always)]
+fn triangular_solve_many_n<const N: usize>(
+    l: &Square,
+    inverse_diagonal: &[f64; 6],
+    ys: &mut [[f64; 6]; 6],
+) {
+    for i in 0..N {
+        let mut s = [0.0; 6];
+        for (s, y) in s.iter_mut().zip(ys.iter()) {
+            *s = y[i];
+        }
+        for k in 0..i {
+            for (s, y) in s.iter_mut().zip(ys.iter()) {
+                *s -= l[i][k] * y[k];
+            }
+        }
+        for (s, y) in s.iter().zip(ys.iter_mut()) {
+            y[i] = s * inverse_diagonal[i];
+        }
+    }
+    for i in (0..N).rev() {
+        let mut s = [0.0; 6];
+        for (s, y) in s.iter_mut().zip(ys.iter()) {
+            *s = y[i];
+        }
+        for k in i + 1..N {
+            for (s, y) in s.iter_mut().zip(ys.iter()) {
+                *s -= l[k][i] * y[k];
+            }
+        }
+        for (s, y) in s.iter().zip(ys.iter_mut()) {
+            y[i] = s * inverse_diagonal[i];
+        }
     }
 }
 
@@ -953,6 +1259,68 @@ mod tests {
                 "t = {t}, σ = {sigma}: {rep:?}"
             );
         }
+    }
+
+    /// Constant damping is classic damped least squares, `Jᵀ·(J·Jᵀ + λ²I)⁻¹`, near a singularity
+    /// and far from one, on all rows and on a mask.
+    #[test]
+    fn constant_damping_is_classic_damped_least_squares() {
+        use nalgebra::{DMatrix, DVector};
+        let lambda = 0.01;
+        for (seed, rows, shrink, rank) in [
+            (11, Components::ALL, 1.0, 6),
+            (12, Components::ALL, 1e-3, 6),
+            (14, Components::ALL, 0.0, 6),
+            (13, Components::POSITION, 1.0, 3),
+        ] {
+            let mut j = sample(7, seed);
+            for c in 0..7 {
+                j[(5, c)] = j[(4, c)] + shrink * j[(5, c)];
+            }
+            let mut inv = RowInverse::new(InverseMethod::constant_damping(lambda));
+            let rep = inv.factor(&j, rows);
+            assert_eq!(rep.damping, lambda);
+            assert_eq!(rep.rank, rank, "{seed}");
+            let sel: Vec<usize> = (0..6).filter(|r| rows.contains_row(*r)).collect();
+            let m = DMatrix::from_fn(sel.len(), 7, |r, c| j[(sel[r], c)]);
+            // σ_min is bounded from below, never iterated.
+            let sigma = m.clone().svd(false, false).singular_values.min();
+            assert!(
+                rep.smallest_singular_value <= sigma + 1e-12,
+                "{seed}: {rep:?}"
+            );
+            let gram =
+                &m * m.transpose() + DMatrix::identity(sel.len(), sel.len()) * lambda.powi(2);
+            let y = Vector6::new(0.3, -0.2, 0.5, 0.1, -0.7, 0.25);
+            let ysel = DVector::from_iterator(sel.len(), sel.iter().map(|&r| y[r]));
+            let expect = m.transpose() * gram.clone().cholesky().unwrap().solve(&ysel);
+            let mut out = vec![0.0; 7];
+            inv.apply_pinv(&j, &y, &mut out);
+            for c in 0..7 {
+                assert!(
+                    (out[c] - expect[c]).abs() < 1e-10 * (1.0 + expect.amax()),
+                    "{seed}"
+                );
+            }
+            // The same through the dense inverse.
+            let mut dense = crate::linalg::DenseInverse::new(inv.method(), 6);
+            let dense_report = dense.factor(&m);
+            assert_eq!((dense_report.damping, dense_report.rank), (lambda, rank));
+            let mut out = vec![0.0; 7];
+            dense.add_pinv(&m, ysel.as_slice(), &mut out);
+            for c in 0..7 {
+                assert!(
+                    (out[c] - expect[c]).abs() < 1e-10 * (1.0 + expect.amax()),
+                    "{seed}"
+                );
+            }
+        }
+        assert!(InverseMethod::constant_damping(lambda).validate().is_ok());
+        let nan = InverseMethod::Damped {
+            threshold: f64::NAN,
+            max_damping: lambda,
+        };
+        assert_eq!(nan.validate().unwrap_err().field, "threshold");
     }
 
     #[test]

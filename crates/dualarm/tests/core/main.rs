@@ -2,6 +2,7 @@
 //! per file). Each module holds one contract; `common` and `pair` are the shared fixtures.
 
 mod common;
+mod eigen_job;
 mod pair;
 
 mod activation;
@@ -20,3 +21,4 @@ mod samples;
 mod singularity;
 mod sns_qp;
 mod task_jacobians;
+mod versus_eigen;
