@@ -36,6 +36,9 @@ LOOPED = [
     SCENARIOS / "stack" / "three_planar_line.toml",
     SCENARIOS / "stack" / "three_lwr_circle.toml",
     SCENARIOS / "stack" / "two_lwr_b_orientation.toml",
+    # Hard joint bounds (saturation in the null space runs in most of their steps).
+    SCENARIOS / "paper" / "case3_pib_exact_hard.toml",
+    SCENARIOS / "paper" / "caseB_ideal_hard.toml",
 ]
 
 
@@ -134,8 +137,19 @@ def test_status_reports_the_levels(pair):
     assert d["outcome"] == "ok" and d["levels"][0]["met"] is True
     assert set(d) == {
         "outcome", "ok", "levels", "all_met", "critical_joints", "limit_violated",
-        "promoted", "velocity_scale", "missing_target",
+        "promoted", "velocity_scale", "missing_target", "bounds",
     }
+    assert set(d["levels"][0]) == {
+        "rows", "rank", "smallest_singular_value", "damping", "residual", "met", "scale",
+        "saturated",
+    }
+    # Without hard bounds: nothing scaled, the bounds' status at its defaults.
+    assert first.scale == second.scale == 1.0 and first.saturated == second.saturated == 0
+    assert d["bounds"] == {
+        "enabled": False, "active": False, "feasible": True, "infeasible_joints": 0,
+        "outside_joints": 0, "at_edge": 0, "min_scale": 1.0,
+    }
+    assert controller.velocity_box is None and controller.hard_bounds is None
     assert "StepStatus" in repr(status) and "LevelStatus" in repr(first)
     # The relative task is met: J_R qdot equals its desired velocity K e (the error is ~0 at the
     # start, so J_R qdot ~ 0), checked against the rig's own relative Jacobian.

@@ -233,6 +233,78 @@ class JointLimits:
         own_task_rows: Optional[Mapping[ArmRef, ComponentsLike]] = None,
     ) -> None: ...
 
+class JointBound:
+    """The hard bounds of one joint, in its variable (rad or m, per second): positions
+    ``[lower, upper]`` (``-inf``/``inf`` for none), the speed bound ``max_velocity`` (finite, > 0)
+    and the acceleration bound ``max_acceleration`` (> 0; None or ``inf`` for none). Checked when
+    put in a :class:`JointBounds` (ConfigError naming the joint and the field)."""
+
+    def __init__(
+        self,
+        lower: float,
+        upper: float,
+        max_velocity: float,
+        max_acceleration: Optional[float] = None,
+    ) -> None: ...
+    @property
+    def lower(self) -> float:
+        """q_min (rad or m)."""
+    @property
+    def upper(self) -> float:
+        """q_max (rad or m)."""
+    @property
+    def max_velocity(self) -> float:
+        """v (rad/s or m/s)."""
+    @property
+    def max_acceleration(self) -> float:
+        """a (rad/s^2 or m/s^2; inf for none)."""
+
+class JointBounds:
+    """Hard joint bounds of a stack, kept by saturation in the null space: every joint keeps its
+    model's range and the speed bound ``max_velocity`` unless ``joints`` gives it a
+    :class:`JointBound` (whose positions narrow the model's range); ``period_s`` is the control
+    period Δt (s) the commands are sent at (the box keeps ``q + qdot*period_s`` inside)."""
+
+    def __init__(
+        self,
+        joints: Mapping[JointRef, JointBound],
+        period_s: float,
+        max_velocity: float = 10.0,
+    ) -> None: ...
+    @property
+    def period_s(self) -> float:
+        """Δt (s)."""
+    @property
+    def max_velocity(self) -> float:
+        """The speed bound of the joints not named (rad/s or m/s)."""
+
+class BoundsStatus:
+    """What the hard joint bounds did in one step (read-only)."""
+
+    @property
+    def enabled(self) -> bool:
+        """Whether the stack has hard bounds."""
+    @property
+    def active(self) -> bool:
+        """Whether saturation in the null space ran (the unbounded command left the box)."""
+    @property
+    def feasible(self) -> bool:
+        """Whether every joint's box was non-empty."""
+    @property
+    def infeasible_joints(self) -> int:
+        """The joints whose box was empty."""
+    @property
+    def outside_joints(self) -> int:
+        """The joints outside their position bounds at this step."""
+    @property
+    def at_edge(self) -> int:
+        """The joints at an edge of their box in the command sent."""
+    @property
+    def min_scale(self) -> float:
+        """The smallest scale over the levels and the term below them (1: all fit)."""
+    def as_dict(self) -> Dict[str, Any]:
+        """The same as a plain dict."""
+
 class LevelStatus:
     """What one level did in a step."""
 
@@ -254,6 +326,12 @@ class LevelStatus:
     @property
     def met(self) -> bool:
         """Whether the command meets the level."""
+    @property
+    def scale(self) -> float:
+        """The factor in [0, 1] hard bounds scaled the level's contribution by (1: it fits)."""
+    @property
+    def saturated(self) -> int:
+        """The joints the level holds at an edge of the box (hard bounds)."""
     def as_dict(self) -> Dict[str, Any]:
         """The same as a plain dict."""
 
@@ -288,8 +366,11 @@ class StepStatus:
     @property
     def missing_target(self) -> Optional[str]:
         """The task without a valid target that stopped the step."""
+    @property
+    def bounds(self) -> BoundsStatus:
+        """What the hard joint bounds did."""
     def as_dict(self) -> Dict[str, Any]:
-        """The status as a plain dict (levels as a list of dicts)."""
+        """The status as a plain dict (levels and bounds as dicts)."""
 
 class Controller:
     """A strict hierarchy of tasks over a rig; ``step`` maps joint positions to joint velocities."""
@@ -302,6 +383,7 @@ class Controller:
         form: str = "paper",
         inverse: Union[None, str, Mapping[str, Any]] = None,
         max_joint_speed: float = 10.0,
+        bounds: Optional[JointBounds] = None,
     ) -> None: ...
     def step(
         self,
@@ -315,6 +397,17 @@ class Controller:
         """Sets the target of the task named ``task``."""
     def task_error(self, task: str) -> FloatArray:
         """The error of the task named ``task`` at the last step."""
+    def set_previous_command(self, qdot: ArrayLike) -> None:
+        """Sets the command (dof,) (rad/s or m/s) the acceleration bound of the next step starts
+        from (zero at construction); no effect without hard bounds."""
+    @property
+    def velocity_box(self) -> Optional[Tuple[FloatArray, FloatArray]]:
+        """The box ``(lower, upper)`` (dof,) of admissible joint velocities of the last step
+        (rad/s or m/s), or None without hard bounds."""
+    @property
+    def hard_bounds(self) -> Optional[Dict[str, Any]]:
+        """The hard bounds kept, or None: ``period_s`` and (dof,) arrays ``lower``, ``upper``,
+        ``max_velocity``, ``max_acceleration``."""
     @property
     def dof(self) -> int:
         """The rig's number of joints."""
@@ -377,7 +470,8 @@ class Scenario:
     def relative_targets(self) -> Dict[str, FloatArray]:
         """The held arms' relative-pose tasks and their (4, 4) targets, held."""
     def controller(self) -> Controller:
-        """A new controller with the scenario's stack, its relative target set."""
+        """A new controller with the scenario's stack (and hard bounds, if it has them), its
+        relative target set."""
     def reference(self, t: float) -> Tuple[FloatArray, FloatArray]:
         """The master's (pose (4, 4), twist (6,)) at time ``t`` (s)."""
 
