@@ -6,6 +6,10 @@
 #
 #   scripts/bench_side_by_side.sh OLD [BENCH] [FILTER] [ROUNDS]
 #   scripts/bench_side_by_side.sh 3af90fd controller jaco_lwr 5
+#
+# BENCH_FROM=COMMIT builds the new side with COMMIT's version of the benchmark's source (in a
+# worktree of HEAD under target/side-by-side), for when the benchmark itself changed since OLD:
+#   BENCH_FROM=0fa90f6 scripts/bench_side_by_side.sh 3af90fd controller jaco_lwr 5
 set -euo pipefail
 cd "$(dirname "$0")/.."
 old="${1:?usage: $0 OLD_COMMIT [BENCH] [FILTER] [ROUNDS]}"
@@ -31,15 +35,23 @@ for line in sys.stdin:
         print(m["executable"])
 ' | tail -1
 }
+new_dir=.
+if [[ -n "${BENCH_FROM:-}" ]]; then
+  new_dir="target/side-by-side/$(git rev-parse --short HEAD)-bench-$(git rev-parse --short "$BENCH_FROM")"
+  if [[ ! -d "$new_dir" ]]; then
+    git worktree add --detach "$new_dir" HEAD >/dev/null
+  fi
+  git show "$BENCH_FROM:crates/dualarm/benches/$bench.rs" >"$new_dir/crates/dualarm/benches/$bench.rs"
+fi
 old_bin="$(build "$old_dir")"
-new_bin="$(build .)"
+new_bin="$(build "$new_dir")"
 [[ -x "$old_bin" && -x "$new_bin" ]] || { echo "could not build both benchmarks" >&2; exit 1; }
 
-echo "old: $(git rev-parse --short "$old")  new: $(git rev-parse --short HEAD)$(git diff --quiet || echo ' (with uncommitted changes)')"
+echo "old: $(git rev-parse --short "$old")  new: $(git rev-parse --short HEAD)$(git diff --quiet || echo ' (with uncommitted changes)')${BENCH_FROM:+ (benchmark source of $BENCH_FROM)}"
 log="$(mktemp)"
 for ((r = 1; r <= rounds; r++)); do
   for side in old new; do
-    if [[ $side == old ]]; then bin="$old_bin" dir="$old_dir"; else bin="$new_bin" dir=.; fi
+    if [[ $side == old ]]; then bin="$old_bin" dir="$old_dir"; else bin="$new_bin" dir="$new_dir"; fi
     # Benchmarks read the shipped models relative to their crate, as `cargo bench` runs them.
     (cd "$dir/crates/dualarm" && "$bin" --bench $filter 2>/dev/null) | sed "s/^/$side /" >>"$log"
   done
