@@ -22,11 +22,11 @@ if [[ ! -d "$old_dir" ]]; then
   git worktree add --detach "$old_dir" "$old" >/dev/null
 fi
 
-# The path of the bench binary cargo builds in DIR (in this checkout's target directory, so that
-# both sides share the compiled dependencies).
-target="$PWD/target"
+# The path of the bench binary cargo builds in DIR, each worktree in its own target directory:
+# cargo names a workspace member's artifacts by its path inside the workspace, so two checkouts
+# sharing one target directory overwrite each other's libraries and binaries.
 build() {
-  (cd "$1" && CARGO_TARGET_DIR="$target" cargo bench -p dualarm --bench "$bench" --no-run --message-format=json 2>/dev/null) |
+  (cd "$1" && cargo bench -p dualarm --bench "$bench" --no-run --message-format=json 2>/dev/null) |
     python3 -c '
 import json, sys
 for line in sys.stdin:
