@@ -20,7 +20,7 @@
 
 use nalgebra::DMatrix;
 
-use crate::linalg::inverse::{InverseMethod, InverseReport};
+use crate::linalg::inverse::{constant_damping_shift, InverseMethod, InverseReport};
 
 /// A factorised r×n task Jacobian of any height (up to the capacity it was built for).
 #[derive(Clone, Debug)]
@@ -230,14 +230,9 @@ impl DenseInverse {
         }
         let regularisation = 1e-14 * trace;
         if threshold == f64::INFINITY {
-            // Constant damping: one factor of G + λ²I (the regularisation alone if λ = 0), and the
-            // bound on σ_min from it less the shift.
-            let damping_sq = max_damping * max_damping;
-            let shift = if damping_sq > 0.0 {
-                damping_sq
-            } else {
-                regularisation
-            };
+            // Constant damping: one factor of G + λ²I, and the bound on σ_min from it less the
+            // shift.
+            let shift = constant_damping_shift(max_damping, regularisation);
             self.l[..cap * cap].copy_from_slice(&self.gram[..cap * cap]);
             if !cholesky_in_place(&mut self.l, cap, r, shift, &mut self.inverse_diagonal) {
                 return;

@@ -419,14 +419,9 @@ impl RowInverse {
         // A tiny regularisation keeps the factor defined at exact singularities.
         let regularisation = 1e-14 * trace;
         if threshold == f64::INFINITY {
-            // Constant damping: one factor of G + λ²I (the regularisation alone if λ = 0), and the
-            // bound on σ_min from it less the shift.
-            let damping_sq = max_damping * max_damping;
-            let shift = if damping_sq > 0.0 {
-                damping_sq
-            } else {
-                regularisation
-            };
+            // Constant damping: one factor of G + λ²I, and the bound on σ_min from it less the
+            // shift.
+            let shift = constant_damping_shift(max_damping, regularisation);
             if !cholesky_n::<N>(gram, shift, &mut self.l, &mut self.inverse_diagonal) {
                 return;
             }
@@ -799,6 +794,18 @@ impl RowInverse {
     /// The row mask of the last factorisation.
     pub fn rows(&self) -> Components {
         self.rows
+    }
+}
+
+/// The diagonal shift of constant damping (`InverseMethod::constant_damping`): λ², or the
+/// regularisation alone if λ = 0 (the factor of `G + shift·I` stays defined at singularities).
+#[inline]
+pub(crate) fn constant_damping_shift(max_damping: f64, regularisation: f64) -> f64 {
+    let damping_sq = max_damping * max_damping;
+    if damping_sq > 0.0 {
+        damping_sq
+    } else {
+        regularisation
     }
 }
 
