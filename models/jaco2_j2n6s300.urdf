@@ -11,7 +11,9 @@
      Kinova's end-effector point (centre of the hand, z out of the hand) = DH frame 6.
      Joint position = Kinova actuator angle (API angular position, kinova-ros joint_states), rad. Joints 1, 4, 5
      and 6 are continuous as in the xacro; 2 and 3 have the mechanical stops 47..313 deg and 19..341 deg.
-     effort and velocity in <limit> are placeholders (URDF requires them; this project does not use them). -->
+     velocity in <limit> is the joint's speed limit (rad/s) of the xacro: 36 deg/s for joints 1-3, 48 deg/s for
+     joints 4-6 (joint_<i>_velocity_limit); the continuous joints get a <limit> for it, as in the xacro.
+     effort is a placeholder (URDF requires it; this project does not use it). -->
 <robot name="jaco2_j2n6s300">
   <link name="root"/>
   <link name="j2n6s300_link_base"/>
@@ -32,38 +34,42 @@
     <child link="j2n6s300_link_1"/>
     <origin xyz="0 0 0.15675" rpy="0 3.141592653589793 0"/>
     <axis xyz="0 0 1"/>
+    <limit effort="1" velocity="0.6283185307179586"/>
   </joint>
   <joint name="j2n6s300_joint_2" type="revolute">
     <parent link="j2n6s300_link_1"/>
     <child link="j2n6s300_link_2"/>
     <origin xyz="0 0.0016 -0.11875" rpy="-1.5707963267948966 0 3.141592653589793"/>
     <axis xyz="0 0 1"/>
-    <limit lower="0.8203047484373349" upper="5.462880558742252" effort="1" velocity="1"/>
+    <limit lower="0.8203047484373349" upper="5.462880558742252" effort="1" velocity="0.6283185307179586"/>
   </joint>
   <joint name="j2n6s300_joint_3" type="revolute">
     <parent link="j2n6s300_link_2"/>
     <child link="j2n6s300_link_3"/>
     <origin xyz="0 -0.41 0" rpy="0 3.141592653589793 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="0.33161255787892263" upper="5.951572749300664" effort="1" velocity="1"/>
+    <limit lower="0.33161255787892263" upper="5.951572749300664" effort="1" velocity="0.6283185307179586"/>
   </joint>
   <joint name="j2n6s300_joint_4" type="continuous">
     <parent link="j2n6s300_link_3"/>
     <child link="j2n6s300_link_4"/>
     <origin xyz="0 0.2073 -0.0114" rpy="-1.5707963267948966 0 3.141592653589793"/>
     <axis xyz="0 0 1"/>
+    <limit effort="1" velocity="0.8377580409572781"/>
   </joint>
   <joint name="j2n6s300_joint_5" type="continuous">
     <parent link="j2n6s300_link_4"/>
     <child link="j2n6s300_link_5"/>
     <origin xyz="0 -0.03705 -0.0641724824204269" rpy="1.0471975511965976 0 3.141592653589793"/>
     <axis xyz="0 0 1"/>
+    <limit effort="1" velocity="0.8377580409572781"/>
   </joint>
   <joint name="j2n6s300_joint_6" type="continuous">
     <parent link="j2n6s300_link_5"/>
     <child link="j2n6s300_link_6"/>
     <origin xyz="0 -0.03705 -0.0641724824204269" rpy="1.0471975511965976 0 3.141592653589793"/>
     <axis xyz="0 0 1"/>
+    <limit effort="1" velocity="0.8377580409572781"/>
   </joint>
   <joint name="j2n6s300_joint_end_effector" type="fixed">
     <parent link="j2n6s300_link_6"/>

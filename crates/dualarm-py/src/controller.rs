@@ -645,17 +645,20 @@ impl JointBound {
 /// in the null space, level by level (a level that does not fit is scaled: `LevelStatus.scale`).
 ///
 /// Every joint of the rig is bounded: by its model's range (none for a continuous joint or a DH
-/// table without ranges) and the speed bound `max_velocity`, without an acceleration bound, unless
-/// `joints` gives it a `dualarm.JointBound`, whose position bounds then narrow the model's range
-/// (as a scenario's `joint_limits` entries do) and whose speed and acceleration bounds replace the
-/// defaults. The stack's `max_joint_speed` caps every speed bound.
+/// table without ranges) and the speed bound `min(model's speed limit, max_velocity)` (the model's
+/// `Model.max_velocities`), without an acceleration bound, unless `joints` gives it a
+/// `dualarm.JointBound`, whose position bounds then narrow the model's range (as a scenario's
+/// `joint_limits` entries do), whose speed bound replaces `max_velocity` (the model's speed limit
+/// still holds: the joint's bound is the smaller of the two) and whose acceleration bound replaces
+/// the default. The stack's `max_joint_speed` caps every speed bound.
 ///
 /// Args:
 ///     joints: a dict from joint (stacked index, or `(arm, joint)` with the joint from 0 within the
 ///         arm) to `dualarm.JointBound`; `{}` for the models' ranges only.
 ///     period_s: Δt, the control period (s) at which the commands are sent, finite and > 0: the box
 ///         keeps `q + q̇·Δt` inside the position bounds.
-///     max_velocity: the speed bound (rad/s or m/s) of the joints `joints` does not name.
+///     max_velocity: the speed bound (rad/s or m/s) of the joints `joints` does not name (below
+///         it, a model's speed limit holds).
 ///
 /// Raises:
 ///     dualarm.ConfigError: a period, speed bound or entry out of range (the message names the
@@ -696,9 +699,15 @@ impl JointBounds {
                     model.upper
                 )));
             }
+            // The model's speed limit holds whatever the entry says.
+            let model_speed = rig
+                .arm_of_joint(i)
+                .and_then(|(arm, joint)| rig.arms()[arm].model.joints()[joint].max_velocity)
+                .unwrap_or(f64::INFINITY);
             bounds.joints[i] = LibJointBound {
                 lower,
                 upper,
+                max_velocity: bound.max_velocity.min(model_speed),
                 ..*bound
             };
         }

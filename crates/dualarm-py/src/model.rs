@@ -119,6 +119,19 @@ impl Model {
         arrays::pairs(py, &rows)
     }
 
+    /// The joints' speed limits from the model (URDF `<limit velocity>`, DH `max_velocity`) as an
+    /// (n,) float64 array, rad/s (m/s for a prismatic joint); `inf` where the model gives none.
+    /// Hard joint bounds (`dualarm.JointBounds`) keep every joint below it.
+    #[getter]
+    fn max_velocities<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let values: Vec<f64> = self
+            .chain
+            .max_velocities()
+            .map(|v| v.unwrap_or(f64::INFINITY))
+            .collect();
+        arrays::new_vector(py, &values)
+    }
+
     /// The file the model was loaded from, or None.
     #[getter]
     fn path(&self) -> Option<String> {
@@ -187,7 +200,8 @@ impl Model {
 ///     tip_link: URDF only, the link whose frame is the tool frame (default: the only leaf link).
 ///
 /// Returns:
-///     Model: `dof`, `joint_names`, `joint_kinds`, `joint_ranges` and `kinematics(q)`.
+///     Model: `dof`, `joint_names`, `joint_kinds`, `joint_ranges`, `max_velocities` and
+///     `kinematics(q)`.
 ///
 /// Raises:
 ///     dualarm.ModelError: the file cannot be read, does not parse, or makes no chain; the message

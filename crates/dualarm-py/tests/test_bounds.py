@@ -275,7 +275,11 @@ def test_the_models_ranges_are_bounds_and_entries_narrow_them():
     expected_lower[8] = -1.0
     assert bits(kept["lower"]) == bits(expected_lower)
     assert bits(kept["upper"]) == bits(ranges[:, 1])
-    assert list(kept["max_velocity"]) == [1.5] * 8 + [2.0] + [1.5] * 5
+    # The entry's 2.0 rad/s replaces 1.5 but not the model's speed limit: A2 of the LWR 4+ turns at
+    # most 110 deg/s = 1.92 rad/s (Model.max_velocities); every other limit lies above 1.5.
+    assert lwr.max_velocities[1] == pytest.approx(math.radians(110), rel=1e-15)
+    assert np.all(lwr.max_velocities > 1.5)
+    assert list(kept["max_velocity"]) == [1.5] * 8 + [lwr.max_velocities[1]] + [1.5] * 5
     assert list(kept["max_acceleration"]) == [math.inf] * 8 + [30.0] + [math.inf] * 5
     # The stack's max_joint_speed caps every speed bound in the box.
     controller = dualarm.Controller(rig, [task], bounds=bounds, max_joint_speed=1.8)

@@ -87,6 +87,19 @@ def test_model_properties_of_the_lwr():
     assert np.allclose(model.joint_ranges, np.stack([-limits, limits], axis=1), atol=1e-12)
     assert model.path.endswith("lwr4plus.toml")
     assert "lwr4plus" in repr(model)
+    # KUKA's specification: 110, 110, 128, 128, 204, 184, 184 deg/s; the URDF says the same.
+    speeds = np.radians([110, 110, 128, 128, 204, 184, 184])
+    assert model.max_velocities.shape == (7,) and model.max_velocities.dtype == np.float64
+    assert np.allclose(model.max_velocities, speeds, rtol=1e-15)
+    urdf = dualarm.load_model(MODELS / "lwr4plus.urdf")
+    assert np.array_equal(urdf.max_velocities, model.max_velocities)
+
+
+def test_speed_limits_of_the_jaco_and_none_for_the_planar_arm():
+    jaco = dualarm.load_model(MODELS / "jaco2_j2n6s300.urdf")
+    assert np.allclose(jaco.max_velocities, np.radians([36, 36, 36, 48, 48, 48]), rtol=1e-15)
+    planar = dualarm.load_model(MODELS / "planar3r.toml")
+    assert np.all(np.isinf(planar.max_velocities)) and planar.max_velocities.shape == (3,)
 
 
 def test_planar_arm_is_the_closed_form():

@@ -109,6 +109,11 @@ pub const ANGLE_RAD: ValueRange = ValueRange::symmetric(1e3, "rad");
 /// huge one.
 pub const JOINT_POSITION: ValueRange = ValueRange::symmetric(1e3, "rad or m");
 
+/// Joint speed limits (rad/s, or m/s for a prismatic joint): a model's `max_velocity` (URDF
+/// `<limit velocity>`, DH `max_velocity`), a scenario's speed bounds: `0 < v ≤ 1000`. A joint without
+/// a limit omits it.
+pub const JOINT_VELOCITY: ValueRange = ValueRange::above(0.0, 1e3, "rad/s or m/s");
+
 /// The most joints a chain may have. No arm has more than a dozen; the bound keeps a malformed
 /// file from sizing buffers by an absurd count.
 pub const MAX_JOINTS: usize = 64;

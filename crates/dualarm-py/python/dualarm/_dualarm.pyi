@@ -90,6 +90,10 @@ class Model:
     def joint_ranges(self) -> FloatArray:
         """(n, 2) ``[lower, upper]`` per joint (rad or m); ``[-inf, inf]`` for a continuous joint."""
     @property
+    def max_velocities(self) -> FloatArray:
+        """(n,) speed limit per joint from the model (URDF ``<limit velocity>``, DH
+        ``max_velocity``), rad/s or m/s; ``inf`` where the model gives none."""
+    @property
     def path(self) -> Optional[str]:
         """The file the model was loaded from."""
     def kinematics(self, q: ArrayLike) -> Kinematics:
@@ -262,8 +266,10 @@ class JointBound:
 class JointBounds:
     """Hard joint bounds of a stack, kept by saturation in the null space: every joint keeps its
     model's range and the speed bound ``max_velocity`` unless ``joints`` gives it a
-    :class:`JointBound` (whose positions narrow the model's range); ``period_s`` is the control
-    period Δt (s) the commands are sent at (the box keeps ``q + qdot*period_s`` inside)."""
+    :class:`JointBound` (whose positions narrow the model's range and whose speed replaces
+    ``max_velocity``); a model's speed limit (:attr:`Model.max_velocities`) holds in both cases
+    (the smaller speed wins); ``period_s`` is the control period Δt (s) the commands are sent at
+    (the box keeps ``q + qdot*period_s`` inside)."""
 
     def __init__(
         self,

@@ -594,8 +594,9 @@ impl Builder<'_> {
     }
 
     /// With `hard_bounds` (by default where a model or an entry gives a position bound): every
-    /// joint's model range narrowed by its `joint_limits` entry, its speed and acceleration
-    /// bounds; with `hard_bounds = false`, an entry's `max_velocity` or `max_acceleration` is
+    /// joint's model range narrowed by its `joint_limits` entry, its speed bound (the smallest of
+    /// the model's speed limit, `max_joint_speed` and the entry's `max_velocity`) and acceleration
+    /// bound; with `hard_bounds = false`, an entry's `max_velocity` or `max_acceleration` is
     /// refused (it would have no effect).
     fn hard_bounds(
         &self,
@@ -634,9 +635,12 @@ impl Builder<'_> {
                     ));
                 }
                 if let Some(v) = l.max_velocity {
-                    joint.max_velocity = self
-                        .range(v, &ranges::MAX_SPEED, &key("max_velocity"))?
-                        .min(max_joint_speed);
+                    // Narrows only: min(model limit, max_joint_speed, the entry's).
+                    joint.max_velocity = joint.max_velocity.min(self.range(
+                        v,
+                        &ranges::MAX_SPEED,
+                        &key("max_velocity"),
+                    )?);
                 }
                 if let Some(v) = l.max_acceleration {
                     joint.max_acceleration =

@@ -20,8 +20,9 @@ pub const PERIOD_S: ValueRange = ValueRange::closed(1e-6, 1.0, "s");
 /// Velocities of trajectory segments (`velocity`, per component): `|v| ≤ 1000 m/s`.
 pub const SPEED_M_S: ValueRange = ValueRange::symmetric(1e3, "m/s");
 
-/// Speed bounds (`max_joint_speed`, `max_joint_velocity`): `(0, 1000]` rad/s or m/s.
-pub const MAX_SPEED: ValueRange = ValueRange::above(0.0, 1e3, "rad/s or m/s");
+/// Speed bounds (`max_joint_speed`, `max_joint_velocity`, `max_velocity`): `(0, 1000]` rad/s or
+/// m/s, the range of the models' speed limits too.
+pub const MAX_SPEED: ValueRange = dualarm::range::JOINT_VELOCITY;
 
 /// Acceleration bounds (`max_acceleration`): `(0, 10⁶]` rad/s² or m/s².
 pub const MAX_ACCELERATION: ValueRange = ValueRange::above(0.0, 1e6, "rad/s² or m/s²");

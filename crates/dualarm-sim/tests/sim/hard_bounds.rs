@@ -151,3 +151,100 @@ fn case_three_with_hard_bounds_keeps_q_b1_where_the_soft_case_crosses_it() {
     assert!(hard.max_path_error_m > 10.0 * soft.max_path_error_m);
     assert!(hard.max_relative_position_error_m < 1e-6);
 }
+
+/// `models/planar3r.toml` with a speed limit (`max_velocity`, rad/s) on each joint, written into
+/// `dir`; returns its path.
+fn planar_with_speed_limits(dir: &Path, speeds: [f64; 3]) -> std::path::PathBuf {
+    let text = std::fs::read_to_string(root().join("models/planar3r.toml")).unwrap();
+    let mut blocks = text.split("[[joints]]");
+    let mut out = blocks.next().unwrap().to_string();
+    for (block, v) in blocks.zip(speeds) {
+        out.push_str(&format!(
+            "[[joints]]{}\nmax_velocity = {v}\n\n",
+            block.trim_end()
+        ));
+    }
+    let path = dir.join("planar3r_slow.toml");
+    std::fs::write(&path, out).unwrap();
+    path
+}
+
+#[test]
+fn the_speed_bound_is_the_smallest_of_the_model_limit_max_joint_speed_and_the_entry() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = planar_with_speed_limits(dir.path(), [0.05, 3.0, 0.1]);
+    let text = base().replace(
+        root().join("models/planar3r.toml").to_str().unwrap(),
+        model.to_str().unwrap(),
+    );
+    // a's joint 2 has an entry: 0.5 (below the model's 3.0) narrows it; b's joint 1 an entry of
+    // 5.0 (above the model's 0.05) leaves the model's limit.
+    let text = text
+        .replacen("gain = 20.0", "gain = 20.0\nmax_velocity = 0.5", 1)
+        .replacen(
+            "upper_threshold = 2.94\ngain = 20.0",
+            "upper_threshold = 2.94\ngain = 20.0\nmax_velocity = 5.0",
+            1,
+        );
+    let s = parse(&with_controller(&text, "max_joint_speed = 2.0"));
+    let speeds: Vec<f64> = s
+        .controller
+        .bounds
+        .as_ref()
+        .unwrap()
+        .joints
+        .iter()
+        .map(|j| j.max_velocity)
+        .collect();
+    // a: min(0.05, 2) | min(3, 2, 0.5) | min(0.1, 2); b: min(0.05, 2, 5) | min(3, 2) | 0.1.
+    assert_eq!(speeds, [0.05, 0.5, 0.1, 0.05, 2.0, 0.1]);
+    // Without hard bounds the model's limits are not used (the paper's controller).
+    let soft = parse(&with_controller(
+        &text
+            .replace("max_velocity = 0.5\n", "")
+            .replace("max_velocity = 5.0\n", ""),
+        "hard_bounds = false",
+    ));
+    assert!(soft.controller.bounds.is_none());
+}
+
+#[test]
+fn a_run_never_commands_a_joint_faster_than_its_model_limit_below_the_scenario_speed() {
+    // A fast line (0.3 m/s): without the model's limits the joints move faster than they allow.
+    let fast = base().replace("velocity = [0.01, 0.0]", "velocity = [0.3, 0.0]");
+    let limits = [0.05, 0.2, 0.1];
+    let largest = |scenario: &Scenario| {
+        let mut sim = dualarm_sim::sim::Simulation::new(scenario).unwrap();
+        let mut largest = [0.0f64; 6];
+        while sim.step().is_some() {
+            for (m, v) in largest.iter_mut().zip(sim.command()) {
+                *m = m.max(v.abs());
+            }
+        }
+        largest
+    };
+    let unlimited = largest(&parse(&fast));
+    assert!(
+        (0..6).any(|i| unlimited[i] > 1.5 * limits[i % 3]),
+        "the test must drive a joint past its model limit: {unlimited:?}"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let model = planar_with_speed_limits(dir.path(), limits);
+    let text = fast.replace(
+        root().join("models/planar3r.toml").to_str().unwrap(),
+        model.to_str().unwrap(),
+    );
+    let s = parse(&text);
+    assert_eq!(s.controller.max_joint_speed, 10.0, "the scenario's speed");
+    let limited = largest(&s);
+    for (i, v) in limited.iter().enumerate() {
+        assert!(
+            *v <= limits[i % 3],
+            "stacked joint {i}: |q̇| = {v} above the model's {}",
+            limits[i % 3]
+        );
+    }
+    let summary = run_summary(&s).unwrap();
+    assert!(summary.max_joint_velocity_rad_s <= 0.2);
+    assert_eq!(summary.max_bound_violation_rad, 0.0);
+}

@@ -3,7 +3,8 @@
 //! bounds").
 //!
 //! For joint i with position bounds `[q_min, q_max]`, speed bound `v` (the smaller of its
-//! `max_velocity` and the stack's `max_joint_speed`), acceleration bound `a` (optional) and the
+//! `max_velocity`, which [`JointBounds::from_rig`] takes from the model's speed limit and the
+//! given bound, and the stack's `max_joint_speed`), acceleration bound `a` (optional) and the
 //! previous command `q̇⁻`, over the control period Δt:
 //!
 //! * the command's own limits: `−v ≤ q̇ ≤ v` and `q̇⁻ − a·Δt ≤ q̇ ≤ q̇⁻ + a·Δt`;
@@ -172,16 +173,23 @@ pub struct JointBounds {
 }
 
 impl JointBounds {
-    /// The bounds of the rig's models: each joint's range (unbounded for a continuous joint), the
-    /// given speed bound, no acceleration bound. Narrow them by editing `joints`.
+    /// The bounds of the rig's models: each joint's range (unbounded for a continuous joint), its
+    /// speed bound `min(v_model, max_velocity)` with `v_model` the model's speed limit
+    /// ([`crate::model::Joint::max_velocity`], `+∞` where the model gives none), no acceleration
+    /// bound. Narrow them by editing `joints`.
     pub fn from_rig(rig: &Rig, period_s: f64, max_velocity: f64) -> JointBounds {
         JointBounds {
             period_s,
             joints: rig
                 .arms()
                 .iter()
-                .flat_map(|arm| arm.model.ranges())
-                .map(|range| JointBound::new(range.lower, range.upper, max_velocity))
+                .flat_map(|arm| arm.model.joints())
+                .map(|joint| {
+                    let speed = joint
+                        .max_velocity
+                        .map_or(max_velocity, |v| v.min(max_velocity));
+                    JointBound::new(joint.range.lower, joint.range.upper, speed)
+                })
                 .collect(),
         }
     }
@@ -408,6 +416,50 @@ impl BoundState {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Each joint's speed bound is the smaller of its model's speed limit and the given one; a
+    /// joint whose model gives none has the given one.
+    #[test]
+    fn from_rig_takes_the_smaller_of_the_model_speed_limit_and_the_given_bound() {
+        use crate::kinematics::Arm;
+        use crate::model::samples;
+        use crate::spatial::Pose;
+        let arm = |model| Arm {
+            model,
+            world_from_base: Pose::identity(),
+        };
+        let rig = Rig::new(vec![
+            ("a".into(), arm(samples::jaco2_j2n6s300())),
+            ("b".into(), arm(samples::lwr4plus())),
+            ("c".into(), arm(samples::planar3r())),
+        ])
+        .unwrap();
+        let deg = |d: f64| d * std::f64::consts::PI / 180.0;
+        let models: Vec<f64> = [36.0, 36.0, 36.0, 48.0, 48.0, 48.0]
+            .iter()
+            .chain(&[110.0, 110.0, 128.0, 128.0, 204.0, 184.0, 184.0])
+            .map(|&d| deg(d))
+            .chain([f64::INFINITY; 3])
+            .collect();
+        for given in [0.7, 2.0, 10.0] {
+            let bounds = JointBounds::from_rig(&rig, 0.01, given);
+            bounds.validate(rig.dof()).unwrap();
+            for (i, (b, m)) in bounds.joints.iter().zip(&models).enumerate() {
+                assert!(
+                    (b.max_velocity - m.min(given)).abs() < 1e-15,
+                    "joint {i}, given {given}: {}",
+                    b.max_velocity
+                );
+            }
+            // The ranges are still the models'.
+            assert_eq!(bounds.joints[2].lower, 0.33161255787892263);
+            assert!(bounds.joints[15].lower.is_infinite());
+        }
+        // 0.7 rad/s lies between the JACO2's 36 and 48 °/s: the wrist keeps 0.7.
+        let b = JointBounds::from_rig(&rig, 0.01, 0.7);
+        assert_eq!(b.joints[0].max_velocity, 0.6283185307179586);
+        assert_eq!(b.joints[3].max_velocity, 0.7);
+    }
 
     /// The braking speed against the sum it bounds, by brute force.
     #[test]

@@ -2,6 +2,7 @@
 //! joint ranges. Buffers for one configuration live apart, in [`crate::kinematics::KinematicsData`].
 
 use crate::model::ModelError;
+use crate::range::JOINT_VELOCITY;
 use crate::spatial::{pose_is_finite, Pose};
 
 /// How a joint moves its child frame: about or along the local z axis of its joint frame.
@@ -58,6 +59,11 @@ pub struct Joint {
     pub offset: f64,
     /// The range of `q`.
     pub range: JointRange,
+    /// The largest speed `|q̇|` the model gives (rad/s, or m/s for a prismatic joint): a URDF's
+    /// `<limit velocity>`, a DH table's `max_velocity`; `None` when the model gives none. Finite and
+    /// > 0. Hard joint bounds take the smaller of it and the stack's speed bound
+    /// ([`crate::controller::JointBounds::from_rig`]); the paper's soft controller does not use it.
+    pub max_velocity: Option<f64>,
 }
 
 /// An immutable serial chain of revolute and prismatic joints, from its base frame to its tool
@@ -78,7 +84,8 @@ pub struct SerialChain {
 impl SerialChain {
     /// Builds a chain, checking that it has at least one joint and at most
     /// [`crate::range::MAX_JOINTS`], that every number is finite (ranges may be infinite), that
-    /// signs are ±1 and that each range has `lower ≤ upper`.
+    /// signs are ±1, that each range has `lower ≤ upper` and that each speed limit lies in
+    /// [`crate::range::JOINT_VELOCITY`].
     pub fn new(
         name: impl Into<String>,
         joints: Vec<Joint>,
@@ -130,6 +137,12 @@ impl SerialChain {
                     ),
                 });
             }
+            if let Some(Err(m)) = joint.max_velocity.map(|v| JOINT_VELOCITY.check(v)) {
+                return Err(ModelError::Invalid {
+                    model: name.clone(),
+                    message: format!("{}: max_velocity {m}", where_()),
+                });
+            }
         }
         if !pose_is_finite(&last_from_tool) {
             return Err(ModelError::Invalid {
@@ -172,6 +185,12 @@ impl SerialChain {
     /// The joint ranges, base to tool.
     pub fn ranges(&self) -> impl Iterator<Item = JointRange> + '_ {
         self.joints.iter().map(|j| j.range)
+    }
+
+    /// The joints' speed limits from the model (rad/s or m/s), base to tool; `None` where the model
+    /// gives none.
+    pub fn max_velocities(&self) -> impl Iterator<Item = Option<f64>> + '_ {
+        self.joints.iter().map(|j| j.max_velocity)
     }
 
     /// A copy of this chain with `world_from_base` put in front of the first joint: its base frame

@@ -17,6 +17,7 @@
 //! sign = 1               # optional, 1 or -1
 //! lower = -3.14          # optional range of q (rad or m); omit both for a continuous joint
 //! upper = 3.14
+//! max_velocity = 1.92    # optional speed limit |q̇| (rad/s or m/s); omit it for none
 //! ```
 //!
 //! **Standard** (Denavit-Hartenberg 1955, as in Siciliano et al.): joint i's link transform is
@@ -25,7 +26,8 @@
 //! `(a_{i-1}, α_{i-1}, d_i, θ_i)` as Craig's tables print them.
 //!
 //! **Ranges** ([`crate::range`]): `a`, `d` and `xyz` within ±1000 m; `alpha`, `theta` and `rpy`
-//! within ±1000 rad; `lower`, `upper` within ±1000 (rad or m; omit a bound for none); at most
+//! within ±1000 rad; `lower`, `upper` within ±1000 (rad or m; omit a bound for none);
+//! `max_velocity` in (0, 1000] (rad/s or m/s; omit it for none); at most
 //! [`MAX_JOINTS`] rows; the file at most 4 MiB (`files::MAX_MODEL_FILE_BYTES`, with `loaders`).
 //! A value outside is an error naming its key (`joints[2].a`).
 //!
@@ -38,7 +40,7 @@ use std::path::Path;
 use nalgebra::{Rotation3, Translation3, Vector3};
 
 use crate::model::{Joint, JointKind, JointRange, ModelError, SerialChain};
-use crate::range::{ValueRange, ANGLE_RAD, JOINT_POSITION, LENGTH_M, MAX_JOINTS};
+use crate::range::{ValueRange, ANGLE_RAD, JOINT_POSITION, JOINT_VELOCITY, LENGTH_M, MAX_JOINTS};
 use crate::spatial::{pose_from_xyz_rpy, Pose};
 
 /// The DH convention of a table.
@@ -109,6 +111,9 @@ pub struct DhRow {
     pub lower: Option<f64>,
     /// Upper bound of q (rad or m); omitted: unbounded.
     pub upper: Option<f64>,
+    /// The joint's speed limit `|q̇|` (rad/s or m/s), in (0, 1000]; omitted: none.
+    #[cfg_attr(feature = "loaders", serde(default))]
+    pub max_velocity: Option<f64>,
 }
 
 #[cfg(feature = "loaders")]
@@ -191,6 +196,12 @@ impl DhTable {
                     ));
                 }
             }
+            if let Some(Err(m)) = row.max_velocity.map(|v| JOINT_VELOCITY.check(v)) {
+                return Err(bad(
+                    format!("joints[{i}].max_velocity"),
+                    format!("{m} (omit it for no speed limit)"),
+                ));
+            }
             let lower = row.lower.unwrap_or(f64::NEG_INFINITY);
             let upper = row.upper.unwrap_or(f64::INFINITY);
             if lower > upper {
@@ -233,6 +244,7 @@ impl DhTable {
                 sign: row.sign,
                 offset,
                 range: JointRange { lower, upper },
+                max_velocity: row.max_velocity,
             });
             pending = post;
         }

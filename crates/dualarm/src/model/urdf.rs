@@ -31,6 +31,13 @@
 //! is `<limit lower upper>`; urdf-rs reads an omitted `<limit>` (or omitted bounds) as `[0, 0]` in
 //! URDF 1.0/1.1 and as `(-∞, +∞)` from URDF 1.2 on. A range `[0, 0]` is rejected: it is almost
 //! always a missing `<limit>`, and a joint that cannot move should be `fixed`.
+//!
+//! **Speed limits.** `<limit velocity>` (rad/s, or m/s for a prismatic joint) becomes the joint's
+//! [`Joint::max_velocity`]: it must lie in (0, 1000] ([`crate::range::JOINT_VELOCITY`]); a zero,
+//! negative or non-number value is an error naming the joint and the attribute. No speed limit:
+//! `velocity="inf"` or, from URDF 1.2 on, an omitted `velocity`; and a `continuous` joint without
+//! `<limit>` (urdf-rs reads that as `velocity = 0`, which therefore means "none" on a continuous
+//! joint only: a revolute or prismatic joint needs its `<limit>` anyway).
 
 use std::collections::{BTreeSet, HashMap};
 use std::path::Path;
@@ -38,7 +45,7 @@ use std::path::Path;
 use nalgebra::{Translation3, Vector3};
 
 use crate::model::{ChainSelection, Joint, JointKind, JointRange, ModelError, SerialChain};
-use crate::range::{short, ANGLE_RAD, JOINT_POSITION, LENGTH_M};
+use crate::range::{short, ANGLE_RAD, JOINT_POSITION, JOINT_VELOCITY, LENGTH_M};
 use crate::spatial::{pose_from_xyz_rpy, rotation_z_to, unit_vector, Pose};
 
 /// Parses a URDF document and builds the chain from the selected base link to the tip link.
@@ -274,6 +281,8 @@ fn build_chain(
             }
         };
         let range = range.map_err(urdf_error)?;
+        let continuous = joint.joint_type == urdf_rs::JointType::Continuous;
+        let max_velocity = limit_velocity(joint, continuous).map_err(urdf_error)?;
         if joint.mimic.is_some() {
             return Err(urdf_error(format!(
                 "{}: a mimic joint cannot be part of the chain (its position is not a free \
@@ -301,6 +310,7 @@ fn build_chain(
             sign: 1.0,
             offset: 0.0,
             range,
+            max_velocity,
         });
         pending = Pose::from_parts(Translation3::identity(), joint_from_z_frame.inverse());
     }
@@ -350,6 +360,24 @@ fn find_cycle(
         }
     }
     None
+}
+
+/// The speed limit of a joint from its `<limit velocity>` (module docs, "Speed limits"): `None`
+/// for `+∞` (an omitted `velocity` of URDF 1.2) and for 0 on a continuous joint (its omitted
+/// `<limit>`); `Err` is a message naming the joint and the attribute.
+fn limit_velocity(joint: &urdf_rs::Joint, continuous: bool) -> Result<Option<f64>, String> {
+    let v = joint.limit.velocity;
+    if v == f64::INFINITY || (continuous && v == 0.0) {
+        return Ok(None);
+    }
+    JOINT_VELOCITY.check(v).map(Some).map_err(|m| {
+        format!(
+            "<joint name=\"{}\">: <limit velocity=\"{}\">: {m} (omit it, URDF 1.2, or write \"inf\" \
+             for no speed limit)",
+            joint.name,
+            short(v)
+        )
+    })
 }
 
 /// The range of a revolute or prismatic joint from its `<limit>`; `Err` is a message.

@@ -1,6 +1,6 @@
 //! The DH and URDF versions of each shipped arm describe the same kinematics: at random
 //! configurations they give the same tool pose and the same tool Jacobian (to 1e-9), and the same
-//! joint ranges. The LWR 4+ in modified (Craig) DH agrees with the standard table likewise.
+//! joint ranges and speed limits. The LWR 4+ in modified (Craig) DH agrees with the standard table likewise.
 
 use crate::common;
 
@@ -32,6 +32,7 @@ fn pairs_have_the_same_joints_and_ranges() {
         assert!(same_ranges(&a, &b), "{a_file} vs {b_file}");
         for (ja, jb) in a.joints().iter().zip(b.joints()) {
             assert_eq!(ja.kind, jb.kind, "{a_file} vs {b_file}");
+            assert_eq!(ja.max_velocity, jb.max_velocity, "{a_file} vs {b_file}");
         }
     }
 }

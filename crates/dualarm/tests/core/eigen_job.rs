@@ -95,6 +95,7 @@ impl<const J: usize> DhArm<J> {
                 sign: 1.0,
                 lower: Some(self.lower[i]),
                 upper: Some(self.upper[i]),
+                max_velocity: None,
             })
             .collect();
         DhTable {
