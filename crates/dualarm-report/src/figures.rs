@@ -698,6 +698,93 @@ pub fn velocity_comparison(smooth: (&str, &RunLog), binary: (&str, &RunLog)) -> 
     })
 }
 
+/// Soft against hard joint bounds: for each limited joint its margin to the nearer limit over time,
+/// `min(q − q_Lmin, q_Lmax − q)` (negative past a limit), in both runs on one panel, then arm A's
+/// path error in both runs (the report's comparison; issue: hard joint bounds). The limits are the
+/// hard run's summary's `joint_limits` (the soft run has the same entries).
+pub fn soft_hard_comparison(
+    soft: (&str, &RunLog),
+    hard: (&str, &RunLog, &RunSummary),
+) -> Result<Figure> {
+    let (hard_name, hard_log, hard_summary) = hard;
+    if hard_summary.limits.is_empty() {
+        bail!("the hard run's summary lists no limited joint");
+    }
+    let runs = [
+        (soft.0, soft.1, "soft", ARM_A_COLOR),
+        (hard_name, hard_log, "hard", ARM_B_COLOR),
+    ];
+    let mut panels = Vec::new();
+    for l in &hard_summary.limits {
+        let name = l.name();
+        let column = format!("q{}{}", l.arm, l.joint);
+        let mut panel = Panel {
+            title: format!(
+                "{name}: margin to its limits [{}, {}] rad",
+                l.lower_rad, l.upper_rad
+            ),
+            x_label: "time (s)".into(),
+            y_label: format!("margin of {name} (rad)"),
+            x_tight: true,
+            ..Panel::default()
+        };
+        for (case, log, kind, color) in runs {
+            let q = log.require(&column)?;
+            let margin: Vec<f64> = q
+                .iter()
+                .map(|&qi| (qi - l.lower_rad).min(l.upper_rad - qi))
+                .collect();
+            panel.series.push(Series::line(
+                format!("margin_{kind}_{column}"),
+                format!("{kind}: {case}"),
+                thin_series(log.time(), &margin, MAX_POINTS),
+                color,
+            ));
+        }
+        panel.lines.push(RefLine {
+            kind: RefKind::Limit,
+            vertical: false,
+            value: 0.0,
+            label: "the limit (margin 0)".into(),
+            fit: true,
+        });
+        panels.push(panel);
+    }
+    let mut errors = Vec::new();
+    for (_, log, _, _) in runs {
+        errors.push(log.require("path_err_m")?);
+    }
+    let (factor, unit) = scaled_unit(errors.iter().map(|v| max_abs(v)).fold(0.0, f64::max), "m");
+    let mut panel = Panel {
+        title: "Arm A: path error".into(),
+        x_label: "time (s)".into(),
+        y_label: format!("path error ({unit})"),
+        x_tight: true,
+        y_from_zero: true,
+        ..Panel::default()
+    };
+    for ((case, log, kind, color), v) in runs.into_iter().zip(errors) {
+        let scaled: Vec<f64> = v.iter().map(|x| x * factor).collect();
+        panel.series.push(Series::line(
+            format!("path_err_{kind}"),
+            format!("{kind}: {case}"),
+            thin_series(log.time(), &scaled, MAX_POINTS),
+            color,
+        ));
+    }
+    panels.push(panel);
+    Ok(Figure {
+        stem: format!("soft_hard_{hard_name}"),
+        title: format!(
+            "Soft ({}) against hard ({hard_name}) joint bounds: joint margins and path error",
+            soft.0
+        ),
+        columns: panels.len().min(2),
+        panel_size: (800, 520),
+        panels,
+    })
+}
+
 const COMPARISON_PANEL_HEIGHT: u32 = 540;
 /// The plotting area's height in a comparison panel (px), about: the panel less the caption, the
 /// x labels and the margins.

@@ -569,6 +569,104 @@ fn the_report_is_one_self_contained_page_with_the_table_and_the_figures() {
     assert!(html.contains("data-series=\"dqa1\""));
 }
 
+/// `dir/summary.json` of a run with hard joint bounds: the keys `dualarm run` adds to it.
+fn make_hard(dir: &Path) {
+    let path = dir.join("summary.json");
+    let mut s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    s["hard_bounds"] = true.into();
+    s["max_bound_violation_rad"] = 0.0.into();
+    s["time_saturated_s"] = 1.25.into();
+    s["max_path_error_m"] = 0.0375.into();
+    s["levels"] = serde_json::json!([
+        {"level": 1, "rows": 3, "min_scale": 1.0, "steps_scaled": 0},
+        {"level": 2, "rows": 3, "min_scale": 0.625, "steps_scaled": 42},
+    ]);
+    s["joint_limits"][0]["min_margin_rad"] = 0.0125.into();
+    std::fs::write(&path, serde_json::to_string_pretty(&s).unwrap()).unwrap();
+}
+
+#[test]
+fn the_report_compares_each_case_with_its_hard_bounds_twin_and_skips_a_lone_one() {
+    let tmp = tempfile::tempdir().unwrap();
+    let root = tmp.path();
+    reproduce_dir(root, true);
+    // Without a hard case: the section says so, and the report is drawn.
+    let out = dualarm(&["plot", "--report", root.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let html = std::fs::read_to_string(root.join("report.html")).unwrap();
+    assert!(html.contains("<h2 id=\"soft-hard\">Soft against hard joint bounds</h2>"));
+    assert!(html.contains("No pair of cases <code>X</code> and <code>X_hard</code>"));
+    assert!(!html.contains("class=\"soft-hard\""));
+
+    // case1_hard beside case1; case9_hard has no soft twin and is left out of the comparison.
+    let f = planar();
+    let scenario = root.join("planar.toml");
+    for name in ["case1_hard", "case9_hard"] {
+        write_run(&root.join(name), &f, "smooth", Some(&scenario), true);
+        make_hard(&root.join(name));
+    }
+    let out = dualarm(&["plot", "--report", root.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let html = std::fs::read_to_string(root.join("report.html")).unwrap();
+    assert_self_contained(&html);
+    assert!(html.contains("case1 (soft) against case1_hard (hard bounds)"));
+    assert!(!html.contains("against case9_hard"));
+    assert!(!html.contains("No pair of cases"));
+    // The table: the bounds' keys, the hard run's scale factors and steps scaled per level, each
+    // limited joint's margin, soft beside hard.
+    let at = html
+        .find("<table class=\"soft-hard\">")
+        .expect("the comparison table");
+    let table = &html[at..at + html[at..].find("</table>").unwrap()];
+    for key in [
+        "max_path_error_m",
+        "final_path_error_m",
+        "max_bound_violation_rad",
+        "time_saturated_s",
+        "level_1_min_scale",
+        "level_2_min_scale",
+        "levels[1].steps_scaled",
+    ] {
+        assert!(table.contains(&format!("<code>{key}</code>")), "{key}");
+    }
+    let row = |needle: &str| {
+        let start = table.find(needle).unwrap_or_else(|| panic!("{needle}"));
+        &table[start..start + table[start..].find("</tr>").unwrap()]
+    };
+    // soft: no keys of the bounds (–), hard: the values.
+    assert!(row("<code>time_saturated_s</code>")
+        .ends_with("<td class=\"num\">–</td><td class=\"num\">1.25</td>"));
+    assert!(row("<code>level_2_min_scale</code>")
+        .ends_with("<td class=\"num\">–</td><td class=\"num\">0.625</td>"));
+    assert!(row("<code>levels[1].steps_scaled</code>").ends_with("<td class=\"num\">42</td>"));
+    assert!(row("<code>max_path_error_m</code>")
+        .ends_with("<td class=\"num\">0.015</td><td class=\"num\">0.0375</td>"));
+    // The fixture's q_A2 margin: 0.4·β = 0.08 rad soft, 0.0125 rad hard.
+    assert!(row("smallest margin of q_A2")
+        .ends_with("<td class=\"num\">0.08</td><td class=\"num\">0.0125</td>"));
+    assert!(row("smallest margin of q_B1").contains("<td class=\"num\">0.08</td>"));
+    // The figure: both runs' margins of each limited joint and both path errors.
+    let at = html
+        .find("<figure class=\"soft-hard\">")
+        .expect("the comparison figure");
+    let figure = &html[at..at + html[at..].find("</figure>").unwrap()];
+    for series in [
+        "margin_soft_qa2",
+        "margin_hard_qa2",
+        "margin_soft_qb1",
+        "margin_hard_qb1",
+        "path_err_soft",
+        "path_err_hard",
+    ] {
+        assert!(
+            figure.contains(&format!("data-series=\"{series}\"")),
+            "{series}"
+        );
+    }
+    assert!(html.contains("<a href=\"#soft-hard\">"));
+}
+
 #[test]
 fn without_results_json_the_report_embeds_results_md() {
     let tmp = tempfile::tempdir().unwrap();
