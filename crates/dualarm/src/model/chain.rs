@@ -60,8 +60,8 @@ pub struct Joint {
     /// The range of `q`.
     pub range: JointRange,
     /// The largest speed `|q̇|` the model gives (rad/s, or m/s for a prismatic joint): a URDF's
-    /// `<limit velocity>`, a DH table's `max_velocity`; `None` when the model gives none. Finite and
-    /// > 0. Hard joint bounds take the smaller of it and the stack's speed bound
+    /// `<limit velocity>`, a DH table's `max_velocity`; `None` when the model gives none. Finite,
+    /// positive. Hard joint bounds take the smaller of it and the stack's speed bound
     /// ([`crate::controller::JointBounds::from_rig`]); the paper's soft controller does not use it.
     pub max_velocity: Option<f64>,
 }
