@@ -710,9 +710,10 @@ pub fn soft_hard_comparison(
     if hard_summary.limits.is_empty() {
         bail!("the hard run's summary lists no limited joint");
     }
+    // The soft run drawn wider, under the hard one: where they coincide both still show.
     let runs = [
-        (soft.0, soft.1, "soft", ARM_A_COLOR),
-        (hard_name, hard_log, "hard", ARM_B_COLOR),
+        (soft.0, soft.1, "soft", ARM_A_COLOR, 5),
+        (hard_name, hard_log, "hard", ARM_B_COLOR, 2),
     ];
     let mut panels = Vec::new();
     for l in &hard_summary.limits {
@@ -728,18 +729,21 @@ pub fn soft_hard_comparison(
             x_tight: true,
             ..Panel::default()
         };
-        for (case, log, kind, color) in runs {
+        for (case, log, kind, color, width) in runs {
             let q = log.require(&column)?;
             let margin: Vec<f64> = q
                 .iter()
                 .map(|&qi| (qi - l.lower_rad).min(l.upper_rad - qi))
                 .collect();
-            panel.series.push(Series::line(
-                format!("margin_{kind}_{column}"),
-                format!("{kind}: {case}"),
-                thin_series(log.time(), &margin, MAX_POINTS),
-                color,
-            ));
+            panel.series.push(Series {
+                width,
+                ..Series::line(
+                    format!("margin_{kind}_{column}"),
+                    format!("{kind}: {case}"),
+                    thin_series(log.time(), &margin, MAX_POINTS),
+                    color,
+                )
+            });
         }
         panel.lines.push(RefLine {
             kind: RefKind::Limit,
@@ -751,7 +755,7 @@ pub fn soft_hard_comparison(
         panels.push(panel);
     }
     let mut errors = Vec::new();
-    for (_, log, _, _) in runs {
+    for (_, log, ..) in runs {
         errors.push(log.require("path_err_m")?);
     }
     let (factor, unit) = scaled_unit(errors.iter().map(|v| max_abs(v)).fold(0.0, f64::max), "m");
@@ -763,14 +767,17 @@ pub fn soft_hard_comparison(
         y_from_zero: true,
         ..Panel::default()
     };
-    for ((case, log, kind, color), v) in runs.into_iter().zip(errors) {
+    for ((case, log, kind, color, width), v) in runs.into_iter().zip(errors) {
         let scaled: Vec<f64> = v.iter().map(|x| x * factor).collect();
-        panel.series.push(Series::line(
-            format!("path_err_{kind}"),
-            format!("{kind}: {case}"),
-            thin_series(log.time(), &scaled, MAX_POINTS),
-            color,
-        ));
+        panel.series.push(Series {
+            width,
+            ..Series::line(
+                format!("path_err_{kind}"),
+                format!("{kind}: {case}"),
+                thin_series(log.time(), &scaled, MAX_POINTS),
+                color,
+            )
+        });
     }
     panels.push(panel);
     Ok(Figure {

@@ -702,11 +702,16 @@ fn soft_hard(h: &mut String, cases: &[Case]) {
                 } else {
                     format!("levels[{}].{key}", level - 1)
                 };
+                // A count as a whole number.
+                let cell = |c: &Case| match level_value(&c.run, level, key) {
+                    Some(v) if key == "steps_scaled" => format!("<td class=\"num\">{v}</td>"),
+                    v => optional_cell(v),
+                };
                 let _ = writeln!(
                     h,
                     "<tr><td>level {level}: {title} <code>{name}</code></td>{}{}</tr>",
-                    optional_cell(level_value(&s.run, level, key)),
-                    optional_cell(level_value(&b.run, level, key)),
+                    cell(s),
+                    cell(b),
                 );
             }
         }
@@ -733,8 +738,9 @@ fn soft_hard(h: &mut String, cases: &[Case]) {
             Ok((title, svg)) => {
                 let _ = writeln!(
                     h,
-                    "<figure class=\"soft-hard\">\n{svg}\n<figcaption>{}: blue the soft run, orange \
-                     the hard one; the red line is the limit.</figcaption>\n</figure>",
+                    "<figure class=\"soft-hard\">\n{svg}\n<figcaption>{}: blue (wide) the soft run, \
+                     orange the hard one on top (where they coincide, orange inside blue); the red \
+                     line is the limit.</figcaption>\n</figure>",
                     esc(&title)
                 );
             }
