@@ -173,49 +173,48 @@ fn case_dirs(out_dir: &Path) -> Result<Vec<(String, PathBuf)>> {
 /// Pairs (smooth, binary) of case names that differ by a `binary` prefix or suffix (or by
 /// `binary` for `smooth`).
 fn binary_pairs(names: &[String]) -> Vec<(String, String)> {
-    let mut pairs = Vec::new();
-    for binary in names {
-        let lower = binary.to_lowercase();
-        let Some(at) = lower.find("binary") else {
-            continue;
-        };
-        let (before, after) = (&binary[..at], &binary[at + "binary".len()..]);
-        let candidates = [
-            format!("{before}smooth{after}"),
-            format!("{}{after}", before.trim_end_matches(['_', '-'])),
-            format!("{before}{}", after.trim_start_matches(['_', '-'])),
-        ];
-        if let Some(smooth) = candidates
-            .iter()
-            .find(|c| !c.is_empty() && *c != binary && names.contains(c))
-        {
-            pairs.push((smooth.clone(), binary.clone()));
-        }
-    }
-    pairs
+    twin_pairs(names, "binary", "smooth")
 }
 
 /// Pairs (soft, hard) of case names: a case whose name has a `hard` prefix or suffix (`X_hard`,
 /// `hard-X`) or `hard` for `soft` (`X_hard` and `X_soft`), with its soft twin when that case is
 /// there. A hard case without its twin is left out.
 fn hard_pairs(names: &[String]) -> Vec<(String, String)> {
+    twin_pairs(names, "hard", "soft")
+}
+
+/// Pairs (twin, case) of case names: a case whose name holds `word` as a part of its own (at an end
+/// or between `_`/`-`: `X_word`, `word-X`, `X_word_Y`), and its twin, the name with `word` left out
+/// or replaced by `other`, when that case is there.
+fn twin_pairs(names: &[String], word: &str, other: &str) -> Vec<(String, String)> {
     let mut pairs = Vec::new();
-    for hard in names {
-        let lower = hard.to_lowercase();
-        let Some(at) = lower.rfind("hard") else {
+    for case in names {
+        let lower = case.to_lowercase();
+        let Some(at) = lower.rfind(word) else {
             continue;
         };
-        let (before, after) = (&hard[..at], &hard[at + "hard".len()..]);
+        let (before, after) = (&case[..at], &case[at + word.len()..]);
+        let separated = |s: &str, first: bool| {
+            let c = if first {
+                s.chars().next()
+            } else {
+                s.chars().last()
+            };
+            c.is_none_or(|c| c == '_' || c == '-')
+        };
+        if !(separated(before, false) && separated(after, true)) {
+            continue;
+        }
         let candidates = [
-            format!("{before}soft{after}"),
+            format!("{before}{other}{after}"),
             format!("{}{after}", before.trim_end_matches(['_', '-'])),
             format!("{before}{}", after.trim_start_matches(['_', '-'])),
         ];
-        if let Some(soft) = candidates
+        if let Some(twin) = candidates
             .iter()
-            .find(|c| !c.is_empty() && *c != hard && names.contains(c))
+            .find(|c| !c.is_empty() && *c != case && names.contains(c))
         {
-            pairs.push((soft.clone(), hard.clone()));
+            pairs.push((twin.clone(), case.clone()));
         }
     }
     pairs
@@ -874,6 +873,10 @@ mod tests {
             "x_hard",
             "lone_hard",
             "caseC_ideal_exact",
+            // "hard" inside a word is no hard twin.
+            "caseB_hardware",
+            "caseB_ware",
+            "caseBware",
         ]
         .iter()
         .map(|s| s.to_string())
