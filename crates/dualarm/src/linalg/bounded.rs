@@ -188,10 +188,14 @@ impl BoundedSolver {
     /// and their factor (used as they are when the level fits), `target` the level's `r`
     /// ([`TaskMatrix::height`] entries), `u` its joint-space velocity; `q(x, transpose)` applies `Q`
     /// (or `Qᵀ`) in place; `identity` says that Q is the identity (it is then never called).
+    /// `premultiplied`, if given, holds `Q·Mᵣᵀ` as its row r for every selected row r of `M` (the
+    /// caller projects them side by side; otherwise they are projected here one by one when
+    /// needed).
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn solve_level<F: FnMut(&mut [f64], bool)>(
         &mut self,
         level: Option<(&TaskMatrix, &mut TaskInverse)>,
+        premultiplied: Option<&TaskMatrix>,
         target: &[f64],
         block: TaskBlock,
         u: Option<&[f64]>,
@@ -253,7 +257,7 @@ impl BoundedSolver {
             };
         }
         // The homotopy from s = 0.
-        self.load_task(rows, target, block, identity, &mut q);
+        self.load_task(rows, premultiplied, target, block, identity, &mut q);
         self.active.clear();
         self.upper_side.clear();
         self.is_active.fill(false);
@@ -326,6 +330,7 @@ impl BoundedSolver {
     fn load_task<F: FnMut(&mut [f64], bool)>(
         &mut self,
         matrix: Option<&TaskMatrix>,
+        premultiplied: Option<&TaskMatrix>,
         target: &[f64],
         block: TaskBlock,
         identity: bool,
@@ -334,6 +339,8 @@ impl BoundedSolver {
         let n = self.n;
         let cap = self.cap;
         let mut m = 0;
+        // Q·Mᵢᵀ is needed when Q is neither the identity nor a projector.
+        let premultiplied = premultiplied.filter(|_| !identity && !self.projector);
         if let Some(matrix) = matrix {
             for r in 0..matrix.height() {
                 if !matrix.is_selected(r) {
@@ -341,6 +348,11 @@ impl BoundedSolver {
                 }
                 for c in 0..n {
                     self.rows[m * n + c] = matrix.get(r, c);
+                }
+                if let Some(qm) = premultiplied {
+                    for c in 0..n {
+                        self.qm[m * n + c] = qm.get(r, c);
+                    }
                 }
                 self.target[m] = target[r];
                 m += 1;
@@ -354,10 +366,12 @@ impl BoundedSolver {
         };
         // Gram of the rows, then pivoted Cholesky (rows swapped in place as pivots are chosen).
         for i in 0..m {
+            let row_i = &self.rows[i * n..(i + 1) * n];
             for j in i..m {
+                let row_j = &self.rows[j * n..(j + 1) * n];
                 let mut s = 0.0;
-                for c in 0..n {
-                    s += self.rows[i * n + c] * self.rows[j * n + c];
+                for (a, b) in row_i.iter().zip(row_j) {
+                    s += a * b;
                 }
                 self.kkt[i * cap + j] = s;
                 self.kkt[j * cap + i] = s;
@@ -367,7 +381,9 @@ impl BoundedSolver {
         let largest = (0..m).fold(0.0f64, |a, i| a.max(self.kkt[i * cap + i]));
         let floor = (tolerance * tolerance * largest).max(1e-300);
         // Diagonal pivoting on the Schur complements, held in `factor` as it is built.
-        self.factor[..cap * cap].fill(0.0);
+        for i in 0..m {
+            self.factor[i * cap..i * cap + m].fill(0.0);
+        }
         let mut kept = 0;
         for k in 0..m {
             // The remaining diagonal of each candidate row.
@@ -387,7 +403,7 @@ impl BoundedSolver {
                 break;
             }
             if best != k {
-                self.swap_task_rows(best, k);
+                self.swap_task_rows(best, k, m);
             }
             let d = best_value.sqrt();
             self.factor[k * cap + k] = d;
@@ -407,7 +423,7 @@ impl BoundedSolver {
             let d = self.factor[k * cap + k];
             self.conditioning = self.conditioning.min(d * d / largest.max(1e-300));
         }
-        if !identity && !self.projector {
+        if !identity && !self.projector && premultiplied.is_none() {
             for i in 0..kept {
                 let (rows, qm) = (&self.rows, &mut self.qm);
                 qm[i * n..(i + 1) * n].copy_from_slice(&rows[i * n..(i + 1) * n]);
@@ -422,20 +438,22 @@ impl BoundedSolver {
         }
     }
 
-    /// Swaps task rows a and b: their coefficients, targets, KKT rows and columns, factor rows.
-    fn swap_task_rows(&mut self, a: usize, b: usize) {
+    /// Swaps task rows a and b of the m in the system: their coefficients, targets, KKT rows and
+    /// columns, factor rows (no saturated row is there yet: only the m × m block is in use).
+    fn swap_task_rows(&mut self, a: usize, b: usize, m: usize) {
         let (n, cap) = (self.n, self.cap);
         for c in 0..n {
             self.rows.swap(a * n + c, b * n + c);
+            self.qm.swap(a * n + c, b * n + c);
         }
         self.target.swap(a, b);
-        for c in 0..cap {
+        for c in 0..m {
             self.kkt.swap(a * cap + c, b * cap + c);
         }
-        for r in 0..cap {
+        for r in 0..m {
             self.kkt.swap(r * cap + a, r * cap + b);
         }
-        for c in 0..cap {
+        for c in 0..m {
             self.factor.swap(a * cap + c, b * cap + c);
         }
     }
@@ -449,9 +467,10 @@ impl BoundedSolver {
     fn solve(&self, y: &mut [f64]) {
         let (size, cap) = (self.size(), self.cap);
         for i in 0..size {
+            let row = &self.factor[i * cap..i * cap + i];
             let mut s = y[i];
-            for k in 0..i {
-                s -= self.factor[i * cap + k] * y[k];
+            for (l, v) in row.iter().zip(&y[..i]) {
+                s -= l * v;
             }
             y[i] = s * self.inverse_diagonal[i];
         }
@@ -521,18 +540,16 @@ impl BoundedSolver {
         };
         self.w0.fill(0.0);
         self.w1.fill(0.0);
-        for i in 0..kept {
-            let row = &task_rows[i * n..(i + 1) * n];
-            for c in 0..n {
-                self.w0[c] += z0[i] * row[c];
-                self.w1[c] += z1[i] * row[c];
-            }
-        }
-        for p in 0..self.active.len() {
-            let row = &saturated_rows[p * n..(p + 1) * n];
-            for c in 0..n {
-                self.w0[c] += z0[kept + p] * row[c];
-                self.w1[c] += z1[kept + p] * row[c];
+        for i in 0..kept + self.active.len() {
+            let row = if i < kept {
+                &task_rows[i * n..(i + 1) * n]
+            } else {
+                &saturated_rows[(i - kept) * n..(i - kept + 1) * n]
+            };
+            let (a, b) = (z0[i], z1[i]);
+            for ((w0, w1), r) in self.w0.iter_mut().zip(self.w1.iter_mut()).zip(row) {
+                *w0 += a * r;
+                *w1 += b * r;
             }
         }
         self.z0 = z0;

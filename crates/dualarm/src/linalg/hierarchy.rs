@@ -161,6 +161,9 @@ pub struct Hierarchy {
     paper_inverses: Vec<TaskInverse>,
     /// Paper form: how many levels [`Hierarchy::factor`] factored for the next solve (0: none).
     factored: usize,
+    /// SNS, per level: the rows of the level's matrix M mapped by the null-space map Q above it
+    /// (`Q·Mᵣᵀ` as row r), when Q is not a projector.
+    null_rows: Vec<TaskMatrix>,
 }
 
 impl Hierarchy {
@@ -211,6 +214,7 @@ impl Hierarchy {
                 HierarchyForm::Exact => Vec::new(),
             },
             factored: 0,
+            null_rows: shapes.iter().map(|s| TaskMatrix::zeros(*s, n)).collect(),
         }
     }
 
@@ -385,6 +389,7 @@ impl Hierarchy {
             scratch,
             paper_projected,
             paper_inverses,
+            null_rows,
             ..
         } = self;
         let form = *form;
@@ -439,23 +444,16 @@ impl Hierarchy {
                 HierarchyForm::Paper => {
                     // J_i·P₁···P_{i−1}, row by row (Qᵀ applied to each row), and its factor.
                     let target = &mut paper_projected[k];
-                    if let (TaskMatrix::Six { rows, .. }, TaskMatrix::Six { rows: mask, .. }) =
-                        (level.jacobian, &mut *target)
-                    {
-                        *mask = *rows;
-                    }
-                    for r in 0..h {
-                        if !level.jacobian.is_selected(r) {
-                            continue;
-                        }
-                        for c in 0..row_buffer.len() {
-                            row_buffer[c] = level.jacobian.get(r, c);
-                        }
-                        apply_null(form, above, &projected[..0], levels, row_buffer, true);
-                        for c in 0..row_buffer.len() {
-                            target.set(r, c, row_buffer[c]);
-                        }
-                    }
+                    copy_matrix(level.jacobian, target);
+                    apply_null_rows(
+                        form,
+                        above,
+                        &projected[..0],
+                        levels,
+                        target,
+                        true,
+                        row_buffer,
+                    );
                     let report = paper_inverses[k].factor(target);
                     (&projected[..0], &*target, &mut paper_inverses[k], report)
                 }
@@ -464,8 +462,27 @@ impl Hierarchy {
                 InverseMethod::Exact { relative_tolerance } => TaskBlock::Exact(relative_tolerance),
                 InverseMethod::Damped { .. } => TaskBlock::Damped(report.damping),
             };
+            // Q·Mᵣᵀ of the level's rows, side by side, when the solver needs them (Q neither the
+            // identity nor a projector).
+            let premultiplied = if k > 0 && !orthogonal(form, &reports[..k]) {
+                let rows = &mut null_rows[k];
+                copy_matrix(matrix, rows);
+                apply_null_rows(
+                    form,
+                    above,
+                    projected_above,
+                    levels,
+                    rows,
+                    false,
+                    row_buffer,
+                );
+                Some(&*rows)
+            } else {
+                None
+            };
             let outcome = bounded.solve_level(
                 Some((matrix, inverse)),
+                premultiplied,
                 &correction[..h],
                 block,
                 level.joint_velocity,
@@ -487,6 +504,7 @@ impl Hierarchy {
             };
             let above = &mut inverses[..k];
             let outcome = bounded.solve_level(
+                None,
                 None,
                 &[],
                 TaskBlock::Damped(0.0),
@@ -730,6 +748,90 @@ fn apply_null(
         (HierarchyForm::Exact, true) => {
             for i in (0..k).rev() {
                 inverses[i].project(&projected[i], x);
+            }
+        }
+    }
+}
+
+/// Each selected row of `m`, as a vector of the joints, replaced by `Q·row` (or `Qᵀ·row`), as
+/// [`apply_null`] maps one vector; with six-row levels all the way the rows are projected side by
+/// side ([`RowInverse::project_rows`](crate::linalg::RowInverse::project_rows), the same
+/// arithmetic), otherwise one by one through `buffer` (length n).
+fn apply_null_rows(
+    form: HierarchyForm,
+    inverses: &mut [TaskInverse],
+    projected: &[TaskMatrix],
+    levels: &[Level<'_>],
+    m: &mut TaskMatrix,
+    transpose: bool,
+    buffer: &mut [f64],
+) {
+    let k = inverses.len();
+    let matrix_of = |i: usize| match form {
+        HierarchyForm::Paper => levels[i].jacobian,
+        HierarchyForm::Exact => &projected[i],
+    };
+    // The order in which apply_null applies the levels' projectors.
+    let forward = matches!(
+        (form, transpose),
+        (HierarchyForm::Paper, true) | (HierarchyForm::Exact, false)
+    );
+    if let TaskMatrix::Six {
+        matrix: target,
+        rows,
+    } = m
+    {
+        let six = (0..k).all(|i| {
+            matches!(
+                (&inverses[i], matrix_of(i)),
+                (TaskInverse::Six(_), TaskMatrix::Six { .. })
+            )
+        });
+        if six {
+            for step in 0..k {
+                let i = if forward { step } else { k - 1 - step };
+                if let (TaskInverse::Six(inverse), TaskMatrix::Six { matrix, .. }) =
+                    (&inverses[i], matrix_of(i))
+                {
+                    inverse.project_rows(matrix, target, *rows);
+                }
+            }
+            return;
+        }
+    }
+    for r in 0..m.height() {
+        if !m.is_selected(r) {
+            continue;
+        }
+        for c in 0..buffer.len() {
+            buffer[c] = m.get(r, c);
+        }
+        apply_null(form, inverses, projected, levels, buffer, transpose);
+        for c in 0..buffer.len() {
+            m.set(r, c, buffer[c]);
+        }
+    }
+}
+
+/// `target ← source` (same kind and size; the row mask of a six-row matrix included).
+fn copy_matrix(source: &TaskMatrix, target: &mut TaskMatrix) {
+    match (source, target) {
+        (
+            TaskMatrix::Six { matrix, rows },
+            TaskMatrix::Six {
+                matrix: to,
+                rows: mask,
+            },
+        ) if to.ncols() == matrix.ncols() => {
+            to.copy_from(matrix);
+            *mask = *rows;
+        }
+        (TaskMatrix::Dense(m), TaskMatrix::Dense(to)) if to.shape() == m.shape() => to.copy_from(m),
+        (source, target) => {
+            for r in 0..source.height().min(target.height()) {
+                for c in 0..source.ncols().min(target.ncols()) {
+                    target.set(r, c, source.get(r, c));
+                }
             }
         }
     }
