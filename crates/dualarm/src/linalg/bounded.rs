@@ -139,6 +139,17 @@ pub(crate) struct BoundedSolver {
     projector: bool,
 }
 
+/// Row r of a task matrix into `out` (n entries), read from its column-major storage.
+fn copy_row(matrix: &TaskMatrix, r: usize, out: &mut [f64]) {
+    let (values, height) = match matrix {
+        TaskMatrix::Six { matrix, .. } => (matrix.as_slice(), 6),
+        TaskMatrix::Dense(m) => (m.as_slice(), m.nrows()),
+    };
+    for (o, v) in out.iter_mut().zip(values.iter().skip(r).step_by(height)) {
+        *o = *v;
+    }
+}
+
 enum Event {
     Done,
     Add(usize, bool),
@@ -346,13 +357,9 @@ impl BoundedSolver {
                 if !matrix.is_selected(r) {
                     continue;
                 }
-                for c in 0..n {
-                    self.rows[m * n + c] = matrix.get(r, c);
-                }
+                copy_row(matrix, r, &mut self.rows[m * n..(m + 1) * n]);
                 if let Some(qm) = premultiplied {
-                    for c in 0..n {
-                        self.qm[m * n + c] = qm.get(r, c);
-                    }
+                    copy_row(qm, r, &mut self.qm[m * n..(m + 1) * n]);
                 }
                 self.target[m] = target[r];
                 m += 1;
@@ -925,6 +932,33 @@ impl BoundedSolver {
                     self.inverse_diagonal[i] = 1.0 / d;
                 } else {
                     self.factor[i * cap + k] = v * self.inverse_diagonal[k];
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spatial::Components;
+    use nalgebra::{DMatrix, Matrix6xX};
+
+    /// `copy_row` reads row r of either kind of task matrix from its column-major storage.
+    #[test]
+    fn a_copied_row_is_the_matrix_row() {
+        let value = |r: usize, c: usize| (10 * r + c) as f64;
+        let six = TaskMatrix::Six {
+            matrix: Matrix6xX::from_fn(13, value),
+            rows: Components::ALL,
+        };
+        let dense = TaskMatrix::Dense(DMatrix::from_fn(8, 13, value));
+        let mut out = [0.0; 13];
+        for (matrix, height) in [(&six, 6), (&dense, 8)] {
+            for r in 0..height {
+                copy_row(matrix, r, &mut out);
+                for (c, v) in out.iter().enumerate() {
+                    assert_eq!(*v, value(r, c), "row {r} column {c}");
                 }
             }
         }

@@ -845,3 +845,108 @@ fn project_through(inverses: &mut [TaskInverse], projected: &[TaskMatrix], x: &m
         inverse.project(j, x);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::random::Rng;
+    use crate::spatial::Components;
+    use nalgebra::{DMatrix, Matrix6xX};
+
+    fn six(n: usize, rows: Components, rng: &mut Rng) -> TaskMatrix {
+        TaskMatrix::Six {
+            matrix: Matrix6xX::from_fn(n, |_, _| rng.range(-1.0, 1.0)),
+            rows,
+        }
+    }
+
+    /// The rows mapped side by side are the rows mapped one by one through `apply_null`, bit for
+    /// bit, in both forms, both directions, with and without a dense level above.
+    #[test]
+    fn rows_mapped_side_by_side_equal_rows_mapped_one_by_one() {
+        let n = 13;
+        let mut rng = Rng::new(7);
+        for method in [InverseMethod::DAMPED, InverseMethod::EXACT] {
+            for dense_above in [false, true] {
+                let mut above = vec![
+                    six(n, Components::ALL, &mut rng),
+                    six(n, Components::POSITION, &mut rng),
+                ];
+                if dense_above {
+                    above.push(TaskMatrix::Dense(DMatrix::from_fn(8, n, |_, _| {
+                        rng.range(-1.0, 1.0)
+                    })));
+                }
+                let mut inverses: Vec<TaskInverse> = above
+                    .iter()
+                    .map(|m| TaskInverse::new(m.shape(), method))
+                    .collect();
+                for (inverse, m) in inverses.iter_mut().zip(&above) {
+                    inverse.factor(m);
+                }
+                let desired = [0.0; 8];
+                let levels: Vec<Level<'_>> = above
+                    .iter()
+                    .map(|m| Level {
+                        jacobian: m,
+                        desired: &desired[..m.height()],
+                        joint_velocity: None,
+                    })
+                    .collect();
+                for form in [HierarchyForm::Paper, HierarchyForm::Exact] {
+                    for transpose in [false, true] {
+                        let source = six(n, Components::PLANAR, &mut rng);
+                        let mut batched = source.clone();
+                        let mut buffer = vec![0.0; n];
+                        apply_null_rows(
+                            form,
+                            &mut inverses,
+                            &above,
+                            &levels,
+                            &mut batched,
+                            transpose,
+                            &mut buffer,
+                        );
+                        for r in 0..6 {
+                            let mut row: Vec<f64> = (0..n).map(|c| source.get(r, c)).collect();
+                            if source.is_selected(r) {
+                                apply_null(
+                                    form,
+                                    &mut inverses,
+                                    &above,
+                                    &levels,
+                                    &mut row,
+                                    transpose,
+                                );
+                            }
+                            for c in 0..n {
+                                assert_eq!(
+                                    batched.get(r, c).to_bits(),
+                                    row[c].to_bits(),
+                                    "{method:?} dense above {dense_above} {form:?} \
+                                     transpose {transpose} row {r} column {c}"
+                                );
+                            }
+                        }
+                        // A mapped row left the map's null space as the map does (not a no-op).
+                        assert!((0..n).any(|c| batched.get(0, c) != source.get(0, c)));
+                    }
+                }
+            }
+        }
+    }
+
+    /// `copy_matrix` copies values and the row mask.
+    #[test]
+    fn a_copied_matrix_equals_its_source() {
+        let mut rng = Rng::new(3);
+        let source = six(13, Components::POSITION, &mut rng);
+        let mut target = TaskMatrix::zeros(LevelShape::Six, 13);
+        copy_matrix(&source, &mut target);
+        assert_eq!(source, target);
+        let source = TaskMatrix::Dense(DMatrix::from_fn(7, 13, |_, _| rng.range(-1.0, 1.0)));
+        let mut target = TaskMatrix::zeros(LevelShape::Dense { rows: 7 }, 13);
+        copy_matrix(&source, &mut target);
+        assert_eq!(source, target);
+    }
+}
