@@ -655,12 +655,17 @@ impl BoundedSolver {
                 q(row, true);
             }
         }
-        self.fill_qq(p_new, identity, q);
+        // (Q·q_j is needed only once the row is in the system.)
         let pivot = self.border(p_new);
         if self.independent(pivot, p_new) {
+            self.fill_qq(p_new, identity, q);
             self.append(j, upper, pivot);
             self.recompute(bounds, identity);
             return Some(());
+        }
+        if self.active.is_empty() {
+            // Dependent on the task rows alone: no saturated joint can make room for it.
+            return None;
         }
         // Dependent: c = K⁻¹·k_j gives q_j = Σ c_i·(row i). Raising j's multiplier with the sign
         // its edge needs (σ = −1 upper, +1 lower) moves each saturated multiplier by −σ·t·c_p; the
@@ -698,9 +703,9 @@ impl BoundedSolver {
         self.remove(p);
         let p_new = self.active.len();
         self.qrows[p_new * n..(p_new + 1) * n].copy_from_slice(&self.scratch);
-        self.fill_qq(p_new, identity, q);
         let pivot = self.border(p_new);
         if self.independent(pivot, p_new) {
+            self.fill_qq(p_new, identity, q);
             self.append(j, upper, pivot);
             self.recompute(bounds, identity);
             Some(())
@@ -708,9 +713,9 @@ impl BoundedSolver {
             // Numerically still dependent: put the joint that left back, and stop at s.
             let p_back = self.active.len();
             self.qrows[p_back * n..(p_back + 1) * n].copy_from_slice(&self.w0);
-            self.fill_qq(p_back, identity, q);
             let pivot = self.border(p_back);
             if self.independent(pivot, p_back) {
+                self.fill_qq(p_back, identity, q);
                 self.append(left, left_upper, pivot);
             }
             self.recompute(bounds, identity);
