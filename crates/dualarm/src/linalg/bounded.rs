@@ -139,6 +139,17 @@ pub(crate) struct BoundedSolver {
     projector: bool,
 }
 
+/// Row r of a task matrix into `out` (n entries), read from its column-major storage.
+fn copy_row(matrix: &TaskMatrix, r: usize, out: &mut [f64]) {
+    let (values, height) = match matrix {
+        TaskMatrix::Six { matrix, .. } => (matrix.as_slice(), 6),
+        TaskMatrix::Dense(m) => (m.as_slice(), m.nrows()),
+    };
+    for (o, v) in out.iter_mut().zip(values.iter().skip(r).step_by(height)) {
+        *o = *v;
+    }
+}
+
 enum Event {
     Done,
     Add(usize, bool),
@@ -188,10 +199,14 @@ impl BoundedSolver {
     /// and their factor (used as they are when the level fits), `target` the level's `r`
     /// ([`TaskMatrix::height`] entries), `u` its joint-space velocity; `q(x, transpose)` applies `Q`
     /// (or `Qᵀ`) in place; `identity` says that Q is the identity (it is then never called).
+    /// `premultiplied`, if given, holds `Q·Mᵣᵀ` as its row r for every selected row r of `M` (the
+    /// caller projects them side by side; otherwise they are projected here one by one when
+    /// needed).
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn solve_level<F: FnMut(&mut [f64], bool)>(
         &mut self,
         level: Option<(&TaskMatrix, &mut TaskInverse)>,
+        premultiplied: Option<&TaskMatrix>,
         target: &[f64],
         block: TaskBlock,
         u: Option<&[f64]>,
@@ -253,7 +268,7 @@ impl BoundedSolver {
             };
         }
         // The homotopy from s = 0.
-        self.load_task(rows, target, block, identity, &mut q);
+        self.load_task(rows, premultiplied, target, block, identity, &mut q);
         self.active.clear();
         self.upper_side.clear();
         self.is_active.fill(false);
@@ -326,6 +341,7 @@ impl BoundedSolver {
     fn load_task<F: FnMut(&mut [f64], bool)>(
         &mut self,
         matrix: Option<&TaskMatrix>,
+        premultiplied: Option<&TaskMatrix>,
         target: &[f64],
         block: TaskBlock,
         identity: bool,
@@ -334,13 +350,16 @@ impl BoundedSolver {
         let n = self.n;
         let cap = self.cap;
         let mut m = 0;
+        // Q·Mᵢᵀ is needed when Q is neither the identity nor a projector.
+        let premultiplied = premultiplied.filter(|_| !identity && !self.projector);
         if let Some(matrix) = matrix {
             for r in 0..matrix.height() {
                 if !matrix.is_selected(r) {
                     continue;
                 }
-                for c in 0..n {
-                    self.rows[m * n + c] = matrix.get(r, c);
+                copy_row(matrix, r, &mut self.rows[m * n..(m + 1) * n]);
+                if let Some(qm) = premultiplied {
+                    copy_row(qm, r, &mut self.qm[m * n..(m + 1) * n]);
                 }
                 self.target[m] = target[r];
                 m += 1;
@@ -354,10 +373,12 @@ impl BoundedSolver {
         };
         // Gram of the rows, then pivoted Cholesky (rows swapped in place as pivots are chosen).
         for i in 0..m {
+            let row_i = &self.rows[i * n..(i + 1) * n];
             for j in i..m {
+                let row_j = &self.rows[j * n..(j + 1) * n];
                 let mut s = 0.0;
-                for c in 0..n {
-                    s += self.rows[i * n + c] * self.rows[j * n + c];
+                for (a, b) in row_i.iter().zip(row_j) {
+                    s += a * b;
                 }
                 self.kkt[i * cap + j] = s;
                 self.kkt[j * cap + i] = s;
@@ -367,7 +388,9 @@ impl BoundedSolver {
         let largest = (0..m).fold(0.0f64, |a, i| a.max(self.kkt[i * cap + i]));
         let floor = (tolerance * tolerance * largest).max(1e-300);
         // Diagonal pivoting on the Schur complements, held in `factor` as it is built.
-        self.factor[..cap * cap].fill(0.0);
+        for i in 0..m {
+            self.factor[i * cap..i * cap + m].fill(0.0);
+        }
         let mut kept = 0;
         for k in 0..m {
             // The remaining diagonal of each candidate row.
@@ -387,7 +410,7 @@ impl BoundedSolver {
                 break;
             }
             if best != k {
-                self.swap_task_rows(best, k);
+                self.swap_task_rows(best, k, m);
             }
             let d = best_value.sqrt();
             self.factor[k * cap + k] = d;
@@ -407,7 +430,7 @@ impl BoundedSolver {
             let d = self.factor[k * cap + k];
             self.conditioning = self.conditioning.min(d * d / largest.max(1e-300));
         }
-        if !identity && !self.projector {
+        if !identity && !self.projector && premultiplied.is_none() {
             for i in 0..kept {
                 let (rows, qm) = (&self.rows, &mut self.qm);
                 qm[i * n..(i + 1) * n].copy_from_slice(&rows[i * n..(i + 1) * n]);
@@ -422,20 +445,22 @@ impl BoundedSolver {
         }
     }
 
-    /// Swaps task rows a and b: their coefficients, targets, KKT rows and columns, factor rows.
-    fn swap_task_rows(&mut self, a: usize, b: usize) {
+    /// Swaps task rows a and b of the m in the system: their coefficients, targets, KKT rows and
+    /// columns, factor rows (no saturated row is there yet: only the m × m block is in use).
+    fn swap_task_rows(&mut self, a: usize, b: usize, m: usize) {
         let (n, cap) = (self.n, self.cap);
         for c in 0..n {
             self.rows.swap(a * n + c, b * n + c);
+            self.qm.swap(a * n + c, b * n + c);
         }
         self.target.swap(a, b);
-        for c in 0..cap {
+        for c in 0..m {
             self.kkt.swap(a * cap + c, b * cap + c);
         }
-        for r in 0..cap {
+        for r in 0..m {
             self.kkt.swap(r * cap + a, r * cap + b);
         }
-        for c in 0..cap {
+        for c in 0..m {
             self.factor.swap(a * cap + c, b * cap + c);
         }
     }
@@ -449,9 +474,10 @@ impl BoundedSolver {
     fn solve(&self, y: &mut [f64]) {
         let (size, cap) = (self.size(), self.cap);
         for i in 0..size {
+            let row = &self.factor[i * cap..i * cap + i];
             let mut s = y[i];
-            for k in 0..i {
-                s -= self.factor[i * cap + k] * y[k];
+            for (l, v) in row.iter().zip(&y[..i]) {
+                s -= l * v;
             }
             y[i] = s * self.inverse_diagonal[i];
         }
@@ -521,18 +547,16 @@ impl BoundedSolver {
         };
         self.w0.fill(0.0);
         self.w1.fill(0.0);
-        for i in 0..kept {
-            let row = &task_rows[i * n..(i + 1) * n];
-            for c in 0..n {
-                self.w0[c] += z0[i] * row[c];
-                self.w1[c] += z1[i] * row[c];
-            }
-        }
-        for p in 0..self.active.len() {
-            let row = &saturated_rows[p * n..(p + 1) * n];
-            for c in 0..n {
-                self.w0[c] += z0[kept + p] * row[c];
-                self.w1[c] += z1[kept + p] * row[c];
+        for i in 0..kept + self.active.len() {
+            let row = if i < kept {
+                &task_rows[i * n..(i + 1) * n]
+            } else {
+                &saturated_rows[(i - kept) * n..(i - kept + 1) * n]
+            };
+            let (a, b) = (z0[i], z1[i]);
+            for ((w0, w1), r) in self.w0.iter_mut().zip(self.w1.iter_mut()).zip(row) {
+                *w0 += a * r;
+                *w1 += b * r;
             }
         }
         self.z0 = z0;
@@ -631,12 +655,17 @@ impl BoundedSolver {
                 q(row, true);
             }
         }
-        self.fill_qq(p_new, identity, q);
+        // (Q·q_j is needed only once the row is in the system.)
         let pivot = self.border(p_new);
         if self.independent(pivot, p_new) {
+            self.fill_qq(p_new, identity, q);
             self.append(j, upper, pivot);
             self.recompute(bounds, identity);
             return Some(());
+        }
+        if self.active.is_empty() {
+            // Dependent on the task rows alone: no saturated joint can make room for it.
+            return None;
         }
         // Dependent: c = K⁻¹·k_j gives q_j = Σ c_i·(row i). Raising j's multiplier with the sign
         // its edge needs (σ = −1 upper, +1 lower) moves each saturated multiplier by −σ·t·c_p; the
@@ -674,9 +703,9 @@ impl BoundedSolver {
         self.remove(p);
         let p_new = self.active.len();
         self.qrows[p_new * n..(p_new + 1) * n].copy_from_slice(&self.scratch);
-        self.fill_qq(p_new, identity, q);
         let pivot = self.border(p_new);
         if self.independent(pivot, p_new) {
+            self.fill_qq(p_new, identity, q);
             self.append(j, upper, pivot);
             self.recompute(bounds, identity);
             Some(())
@@ -684,9 +713,9 @@ impl BoundedSolver {
             // Numerically still dependent: put the joint that left back, and stop at s.
             let p_back = self.active.len();
             self.qrows[p_back * n..(p_back + 1) * n].copy_from_slice(&self.w0);
-            self.fill_qq(p_back, identity, q);
             let pivot = self.border(p_back);
             if self.independent(pivot, p_back) {
+                self.fill_qq(p_back, identity, q);
                 self.append(left, left_upper, pivot);
             }
             self.recompute(bounds, identity);
@@ -908,6 +937,33 @@ impl BoundedSolver {
                     self.inverse_diagonal[i] = 1.0 / d;
                 } else {
                     self.factor[i * cap + k] = v * self.inverse_diagonal[k];
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spatial::Components;
+    use nalgebra::{DMatrix, Matrix6xX};
+
+    /// `copy_row` reads row r of either kind of task matrix from its column-major storage.
+    #[test]
+    fn a_copied_row_is_the_matrix_row() {
+        let value = |r: usize, c: usize| (10 * r + c) as f64;
+        let six = TaskMatrix::Six {
+            matrix: Matrix6xX::from_fn(13, value),
+            rows: Components::ALL,
+        };
+        let dense = TaskMatrix::Dense(DMatrix::from_fn(8, 13, value));
+        let mut out = [0.0; 13];
+        for (matrix, height) in [(&six, 6), (&dense, 8)] {
+            for r in 0..height {
+                copy_row(matrix, r, &mut out);
+                for (c, v) in out.iter().enumerate() {
+                    assert_eq!(*v, value(r, c), "row {r} column {c}");
                 }
             }
         }
