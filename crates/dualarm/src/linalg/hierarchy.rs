@@ -164,6 +164,8 @@ pub struct Hierarchy {
     /// SNS, per level: the rows of the level's matrix M mapped by the null-space map Q above it
     /// (`Q·Mᵣᵀ` as row r), when Q is not a projector.
     null_rows: Vec<TaskMatrix>,
+    /// SNS, paper form, per level: the columns outside of which its Jacobian is zero.
+    spans: Vec<(usize, usize)>,
 }
 
 impl Hierarchy {
@@ -215,6 +217,7 @@ impl Hierarchy {
             },
             factored: 0,
             null_rows: shapes.iter().map(|s| TaskMatrix::zeros(*s, n)).collect(),
+            spans: vec![(0, n); shapes.len()],
         }
     }
 
@@ -390,9 +393,21 @@ impl Hierarchy {
             paper_projected,
             paper_inverses,
             null_rows,
+            spans,
             ..
         } = self;
         let form = *form;
+        // Paper form: the levels' own Jacobians are the projectors' matrices; one arm's task in a
+        // level over the whole rig has the other arm's columns zero, skipped in the projections.
+        let spans: &[(usize, usize)] = match form {
+            HierarchyForm::Paper => {
+                for (span, level) in spans.iter_mut().zip(levels) {
+                    *span = column_span(level.jacobian);
+                }
+                &spans[..levels.len()]
+            }
+            HierarchyForm::Exact => &[],
+        };
         let x = command;
         x.fill(0.0);
         bounds.clamp(x);
@@ -413,6 +428,7 @@ impl Hierarchy {
                     &mut inverses[..k],
                     &projected[..0],
                     levels,
+                    spans,
                     scratch,
                     false,
                 );
@@ -450,6 +466,7 @@ impl Hierarchy {
                         above,
                         &projected[..0],
                         levels,
+                        spans,
                         target,
                         true,
                         row_buffer,
@@ -472,6 +489,7 @@ impl Hierarchy {
                     above,
                     projected_above,
                     levels,
+                    spans,
                     rows,
                     false,
                     row_buffer,
@@ -490,7 +508,9 @@ impl Hierarchy {
                 bounds,
                 k == 0,
                 orthogonal(form, &reports[..k]),
-                |v, transpose| apply_null(form, above, projected_above, levels, v, transpose),
+                |v, transpose| {
+                    apply_null(form, above, projected_above, levels, spans, v, transpose)
+                },
             );
             reports[k].scale = outcome.scale;
             reports[k].saturated = outcome.saturated.min(u16::MAX as usize) as u16;
@@ -513,7 +533,9 @@ impl Hierarchy {
                 bounds,
                 k == 0,
                 orthogonal(form, &reports[..k]),
-                |v, transpose| apply_null(form, above, projected_above, levels, v, transpose),
+                |v, transpose| {
+                    apply_null(form, above, projected_above, levels, spans, v, transpose)
+                },
             );
             bottom_scale = outcome.scale;
         }
@@ -720,11 +742,15 @@ fn orthogonal(form: HierarchyForm, above: &[LevelReport]) -> bool {
 
 /// `x ← Q·x` (or `Qᵀ·x`) for the null space below the levels whose inverses are given: the paper
 /// form's `P₁···P_k` (innermost applied first) or the exact form's `Pᴬ_k`.
+///
+/// `spans` (paper form; empty: none known) gives per level the columns outside of which its
+/// Jacobian is zero ([`column_span`]); those columns are skipped, with the same values.
 fn apply_null(
     form: HierarchyForm,
     inverses: &mut [TaskInverse],
     projected: &[TaskMatrix],
     levels: &[Level<'_>],
+    spans: &[(usize, usize)],
     x: &mut [f64],
     transpose: bool,
 ) {
@@ -732,12 +758,12 @@ fn apply_null(
     match (form, transpose) {
         (HierarchyForm::Paper, false) => {
             for i in (0..k).rev() {
-                inverses[i].project(levels[i].jacobian, x);
+                project_paper(&mut inverses[i], levels[i].jacobian, spans.get(i), x);
             }
         }
         (HierarchyForm::Paper, true) => {
             for i in 0..k {
-                inverses[i].project(levels[i].jacobian, x);
+                project_paper(&mut inverses[i], levels[i].jacobian, spans.get(i), x);
             }
         }
         (HierarchyForm::Exact, false) => {
@@ -753,15 +779,53 @@ fn apply_null(
     }
 }
 
+/// `x ← P_i·x` for a paper-form level (its own Jacobian `j` and factor), skipping the columns
+/// outside `span` where `j` is zero.
+fn project_paper(
+    inverse: &mut TaskInverse,
+    j: &TaskMatrix,
+    span: Option<&(usize, usize)>,
+    x: &mut [f64],
+) {
+    match (inverse, j, span) {
+        (TaskInverse::Six(inverse), TaskMatrix::Six { matrix, .. }, Some(&(first, end))) => {
+            inverse.project_within(matrix, first..end, x)
+        }
+        (TaskInverse::Six(inverse), TaskMatrix::Six { matrix, .. }, None) => {
+            inverse.project(matrix, x)
+        }
+        (TaskInverse::Dense(inverse), TaskMatrix::Dense(m), _) => inverse.project(m, x),
+        _ => {}
+    }
+}
+
+/// The columns `first..end` outside of which a six-row matrix is zero (all six rows; `0..0` for
+/// a zero matrix); `0..ncols` for a dense one.
+fn column_span(j: &TaskMatrix) -> (usize, usize) {
+    match j {
+        TaskMatrix::Six { matrix, .. } => {
+            let nonzero = |c: &usize| matrix.column(*c).iter().any(|v| *v != 0.0);
+            let n = matrix.ncols();
+            match (0..n).find(nonzero) {
+                Some(first) => (first, (0..n).rev().find(nonzero).map_or(n, |c| c + 1)),
+                None => (0, 0),
+            }
+        }
+        TaskMatrix::Dense(m) => (0, m.ncols()),
+    }
+}
+
 /// Each selected row of `m`, as a vector of the joints, replaced by `Q·row` (or `Qᵀ·row`), as
-/// [`apply_null`] maps one vector; with six-row levels all the way the rows are projected side by
+/// [`apply_null`] maps one vector (`spans` as there); with six-row levels all the way the rows are projected side by
 /// side ([`RowInverse::project_rows`](crate::linalg::RowInverse::project_rows), the same
 /// arithmetic), otherwise one by one through `buffer` (length n).
+#[allow(clippy::too_many_arguments)]
 fn apply_null_rows(
     form: HierarchyForm,
     inverses: &mut [TaskInverse],
     projected: &[TaskMatrix],
     levels: &[Level<'_>],
+    spans: &[(usize, usize)],
     m: &mut TaskMatrix,
     transpose: bool,
     buffer: &mut [f64],
@@ -793,7 +857,12 @@ fn apply_null_rows(
                 if let (TaskInverse::Six(inverse), TaskMatrix::Six { matrix, .. }) =
                     (&inverses[i], matrix_of(i))
                 {
-                    inverse.project_rows(matrix, target, *rows);
+                    match (form, spans.get(i)) {
+                        (HierarchyForm::Paper, Some(&(first, end))) => {
+                            inverse.project_rows_within(matrix, target, *rows, first..end)
+                        }
+                        _ => inverse.project_rows(matrix, target, *rows),
+                    }
                 }
             }
             return;
@@ -806,7 +875,7 @@ fn apply_null_rows(
         for c in 0..buffer.len() {
             buffer[c] = m.get(r, c);
         }
-        apply_null(form, inverses, projected, levels, buffer, transpose);
+        apply_null(form, inverses, projected, levels, spans, buffer, transpose);
         for c in 0..buffer.len() {
             m.set(r, c, buffer[c]);
         }
@@ -866,12 +935,29 @@ mod tests {
     fn rows_mapped_side_by_side_equal_rows_mapped_one_by_one() {
         let n = 13;
         let mut rng = Rng::new(7);
-        for method in [InverseMethod::DAMPED, InverseMethod::EXACT] {
-            for dense_above in [false, true] {
+        for (method, dense_above, zero_columns) in [
+            (InverseMethod::DAMPED, false, false),
+            (InverseMethod::DAMPED, true, false),
+            (InverseMethod::DAMPED, false, true),
+            (InverseMethod::EXACT, false, false),
+            (InverseMethod::EXACT, true, false),
+            (InverseMethod::EXACT, true, true),
+        ] {
+            {
                 let mut above = vec![
                     six(n, Components::ALL, &mut rng),
                     six(n, Components::POSITION, &mut rng),
                 ];
+                if zero_columns {
+                    // One arm's tasks in levels over the rig: the other arm's columns are zero.
+                    for (m, zeros) in above.iter_mut().zip([0..2, 6..13]) {
+                        for c in zeros {
+                            for r in 0..6 {
+                                m.set(r, c, 0.0);
+                            }
+                        }
+                    }
+                }
                 if dense_above {
                     above.push(TaskMatrix::Dense(DMatrix::from_fn(8, n, |_, _| {
                         rng.range(-1.0, 1.0)
@@ -893,6 +979,10 @@ mod tests {
                         joint_velocity: None,
                     })
                     .collect();
+                let spans: Vec<(usize, usize)> = above.iter().map(column_span).collect();
+                if zero_columns {
+                    assert_eq!(spans[..2], [(2, n), (0, 6)]);
+                }
                 for form in [HierarchyForm::Paper, HierarchyForm::Exact] {
                     for transpose in [false, true] {
                         let source = six(n, Components::PLANAR, &mut rng);
@@ -903,19 +993,31 @@ mod tests {
                             &mut inverses,
                             &above,
                             &levels,
+                            &spans,
                             &mut batched,
                             transpose,
                             &mut buffer,
                         );
                         for r in 0..6 {
                             let mut row: Vec<f64> = (0..n).map(|c| source.get(r, c)).collect();
+                            let mut full = row.clone();
                             if source.is_selected(r) {
                                 apply_null(
                                     form,
                                     &mut inverses,
                                     &above,
                                     &levels,
+                                    &spans,
                                     &mut row,
+                                    transpose,
+                                );
+                                apply_null(
+                                    form,
+                                    &mut inverses,
+                                    &above,
+                                    &levels,
+                                    &[],
+                                    &mut full,
                                     transpose,
                                 );
                             }
@@ -924,6 +1026,13 @@ mod tests {
                                     batched.get(r, c).to_bits(),
                                     row[c].to_bits(),
                                     "{method:?} dense above {dense_above} {form:?} \
+                                     transpose {transpose} row {r} column {c}"
+                                );
+                                // Skipping the zero columns keeps every value (a zero's sign
+                                // aside).
+                                assert_eq!(
+                                    row[c], full[c],
+                                    "{method:?} zero columns {zero_columns} {form:?} \
                                      transpose {transpose} row {r} column {c}"
                                 );
                             }

@@ -753,6 +753,75 @@ impl RowInverse {
         }
     }
 
+    /// [`RowInverse::project`] when every column of `j` outside `columns` is zero (one arm's task
+    /// in a level over a whole rig): those columns are skipped. The arithmetic on the others is
+    /// that of [`RowInverse::project`]; the skipped terms are exact zeros (`0·x`), so the result
+    /// is the same value for every finite `x` (a zero entry may change its sign).
+    pub(crate) fn project_within(
+        &self,
+        j: &Matrix6xX<f64>,
+        columns: std::ops::Range<usize>,
+        x: &mut [f64],
+    ) {
+        if !self.valid || columns.end > j.ncols().min(x.len()) {
+            self.project(j, x);
+            return;
+        }
+        let mut y = Vector6::zeros();
+        for c in columns.clone() {
+            y += j.column(c) * x[c];
+        }
+        for r in 0..6 {
+            if !self.rows.contains_row(r) {
+                y[r] = 0.0;
+            }
+        }
+        self.solve_gram(&mut y);
+        for c in columns {
+            x[c] -= j.column(c).dot(&y);
+        }
+    }
+
+    /// [`RowInverse::project_rows`] when every column of `j` outside `columns` is zero, as
+    /// [`RowInverse::project_within`] maps one vector.
+    pub(crate) fn project_rows_within(
+        &self,
+        j: &Matrix6xX<f64>,
+        m: &mut Matrix6xX<f64>,
+        rows: Components,
+        columns: std::ops::Range<usize>,
+    ) {
+        if !self.valid || m.ncols() != j.ncols() || columns.end > j.ncols() {
+            self.project_rows(j, m, rows);
+            return;
+        }
+        let mut y = [Vector6::<f64>::zeros(); 6];
+        for c in columns.clone() {
+            let column = j.column(c);
+            for (r, y) in y.iter_mut().enumerate() {
+                if rows.contains_row(r) {
+                    *y += column * m[(r, c)];
+                }
+            }
+        }
+        for y in &mut y {
+            for k in 0..6 {
+                if !self.rows.contains_row(k) {
+                    y[k] = 0.0;
+                }
+            }
+        }
+        self.solve_gram_rows(&mut y, rows);
+        for c in columns {
+            let column = j.column(c);
+            for (r, y) in y.iter().enumerate() {
+                if rows.contains_row(r) {
+                    m[(r, c)] -= column.dot(y);
+                }
+            }
+        }
+    }
+
     /// [`RowInverse::solve_gram`] of the vectors `ys[r]`, r in `which`, each with its arithmetic,
     /// side by side.
     fn solve_gram_rows(&self, ys: &mut [Vector6<f64>; 6], which: Components) {
