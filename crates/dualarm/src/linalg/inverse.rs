@@ -726,8 +726,21 @@ impl RowInverse {
         if !self.valid || m.ncols() != j.ncols() {
             return;
         }
+        self.project_rows_over(j, m, rows, 0..j.ncols());
+    }
+
+    /// The body of [`RowInverse::project_rows`] over the columns `columns` only (a valid factor,
+    /// `m` as wide as `j`, `columns` inside both).
+    #[inline]
+    fn project_rows_over(
+        &self,
+        j: &Matrix6xX<f64>,
+        m: &mut Matrix6xX<f64>,
+        rows: Components,
+        columns: std::ops::Range<usize>,
+    ) {
         let mut y = [Vector6::<f64>::zeros(); 6];
-        for c in 0..j.ncols() {
+        for c in columns.clone() {
             let column = j.column(c);
             for (r, y) in y.iter_mut().enumerate() {
                 if rows.contains_row(r) {
@@ -743,7 +756,7 @@ impl RowInverse {
             }
         }
         self.solve_gram_rows(&mut y, rows);
-        for c in 0..j.ncols() {
+        for c in columns {
             let column = j.column(c);
             for (r, y) in y.iter().enumerate() {
                 if rows.contains_row(r) {
@@ -795,31 +808,7 @@ impl RowInverse {
             self.project_rows(j, m, rows);
             return;
         }
-        let mut y = [Vector6::<f64>::zeros(); 6];
-        for c in columns.clone() {
-            let column = j.column(c);
-            for (r, y) in y.iter_mut().enumerate() {
-                if rows.contains_row(r) {
-                    *y += column * m[(r, c)];
-                }
-            }
-        }
-        for y in &mut y {
-            for k in 0..6 {
-                if !self.rows.contains_row(k) {
-                    y[k] = 0.0;
-                }
-            }
-        }
-        self.solve_gram_rows(&mut y, rows);
-        for c in columns {
-            let column = j.column(c);
-            for (r, y) in y.iter().enumerate() {
-                if rows.contains_row(r) {
-                    m[(r, c)] -= column.dot(y);
-                }
-            }
-        }
+        self.project_rows_over(j, m, rows, columns);
     }
 
     /// [`RowInverse::solve_gram`] of the vectors `ys[r]`, r in `which`, each with its arithmetic,
