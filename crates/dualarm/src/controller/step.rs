@@ -534,8 +534,13 @@ impl Controller {
                             ) = (hierarchy.inverse(level), &levels[level].matrix)
                             {
                                 inverse.project_columns(matrix, rig.offset(arm), part);
+                                continue;
                             }
-                            continue;
+                            // Not reached (a native slot's level is a `Six` level, factored
+                            // above); were it, no projector would be at hand: say so.
+                            out.fill(0.0);
+                            status.outcome = StepOutcome::Internal;
+                            return status;
                         }
                         let jacobian = &world_jacobians[arm];
                         lim.own_inverses[arm].factor(jacobian, lim.own_rows[arm]);
