@@ -8,11 +8,10 @@ use std::sync::Arc;
 use mujoco_rs::prelude::*;
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3, Vector6};
 
-use crate::paper_claims::cached_summary;
+use crate::paper_claims::check_claim;
 use dualarm::kinematics::{Arm, KinematicsData};
 use dualarm_sim::scenario::physics::PhysicsResponse;
 use dualarm_sim::scenario::{RobotResponse, Scenario};
-use dualarm_sim::sim::claims::{evaluate, RunKey};
 use dualarm_sim::sim::mujoco::mjcf::{self, MjcfInput, ServoGains};
 use dualarm_sim::sim::mujoco::PhysicsPlant;
 
@@ -357,28 +356,7 @@ fn the_physics_log_adds_the_internal_wrench_columns() {
 }
 
 fn check(file: &str, id: &str) {
-    let path = scenarios_dir().join(file);
-    let scenario = Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
-    let expectation = scenario
-        .expectations
-        .iter()
-        .find(|e| e.id == id)
-        .unwrap_or_else(|| panic!("{file} has no claim with id {id}"));
-    let own = cached_summary(&RunKey {
-        path: path.clone(),
-        without_avoidance: false,
-    })
-    .unwrap_or_else(|e| panic!("{file}: {e}"));
-    let result = evaluate(expectation, &scenario.path, &own, &mut |key| {
-        cached_summary(key)
-    });
-    assert!(expectation.check.is_checked(), "{file}: {id} is a report");
-    eprintln!("{file}: {id}: {} ({})", result.measured, result.expected);
-    assert!(
-        result.passed,
-        "{file}: claim {id} does not hold: {} — bound {}\n  the claim: {}",
-        result.measured, result.expected, result.paper
-    );
+    check_claim(&scenarios_dir().join(file), id);
 }
 
 macro_rules! claims {

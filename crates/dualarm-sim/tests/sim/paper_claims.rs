@@ -41,8 +41,14 @@ pub(crate) fn cached_summary(key: &RunKey) -> Result<Summary, String> {
 }
 
 fn check(file: &str, id: &str) {
-    let path = scenarios_dir().join(file);
-    let scenario = Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    check_claim(&scenarios_dir().join(file), id);
+}
+
+/// Loads the scenario at `path`, runs it (cached) and asserts its checked claim `id`: the claim
+/// must exist, be checked (not a `report` row) and hold. Shared with the MuJoCo claims.
+pub(crate) fn check_claim(path: &Path, id: &str) {
+    let file = path.display();
+    let scenario = Scenario::load(path).unwrap_or_else(|e| panic!("{e}"));
     let expectation = scenario
         .expectations
         .iter()
@@ -54,7 +60,7 @@ fn check(file: &str, id: &str) {
          of results.md, not a test"
     );
     let own = cached_summary(&RunKey {
-        path: path.clone(),
+        path: path.to_path_buf(),
         without_avoidance: false,
     })
     .unwrap_or_else(|e| panic!("{file}: {e}"));
@@ -64,7 +70,7 @@ fn check(file: &str, id: &str) {
     eprintln!("{file}: {id}: {} ({})", result.measured, result.expected);
     assert!(
         result.passed,
-        "{file}: claim {id} does not hold: {} — bound {}\n  the paper: {}",
+        "{file}: claim {id} does not hold: {} — bound {}\n  the claim: {}",
         result.measured, result.expected, result.paper
     );
 }
