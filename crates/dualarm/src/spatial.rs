@@ -12,7 +12,9 @@
 //! * **Orientation error**: between a desired rotation `R_d` and an actual rotation `R`, both
 //!   expressed in the same frame F, the error is the rotation vector (axis × angle) of `R_d · Rᵀ`,
 //!   expressed in F ([`orientation_error`]). With `Ṙ = [ω]× R`, driving `ω = K·e` makes the error decay;
-//!   the log map used here is well conditioned near 0 and near π.
+//!   the log map used here is well conditioned near 0 and near π. A stack may choose instead the
+//!   classic first-order error `½·Σ rᵢ × r_dᵢ` ([`OrientationError::Cross`]), equal to it to second
+//!   order for small errors.
 //! * **Roll-pitch-yaw**: `R = Rz(yaw) · Ry(pitch) · Rx(roll)`, URDF's convention ([`rotation_from_rpy`]).
 //! * **Task components**: the six rows `[x, y, z, rx, ry, rz]` of a twist; a task that controls only
 //!   some of them names them by a [`Components`] mask. For planar arms (motion in the x-y plane of
@@ -108,6 +110,63 @@ pub fn rotation_exp(v: &Vector3<f64>) -> Matrix3<f64> {
 /// between them, in `[0, π]`.
 pub fn orientation_error(desired: &Rotation3<f64>, actual: &Rotation3<f64>) -> Vector3<f64> {
     rotation_log(&(desired.matrix() * actual.matrix().transpose()))
+}
+
+/// The orientation error a pose task drives to zero, between a desired rotation `R_d` and an actual
+/// rotation `R` expressed in the same frame F; the result (rad) is expressed in F.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[non_exhaustive]
+pub enum OrientationError {
+    /// `log(R_d·Rᵀ)`, the rotation vector `θ·a` of the rotation that takes `R` to `R_d`
+    /// ([`orientation_error`]): its norm is the angle `θ ∈ [0, π]`. The paper's, the default.
+    #[default]
+    Log,
+    /// `½·Σᵢ rᵢ × r_dᵢ` over the columns `rᵢ` of `R` and `r_dᵢ` of `R_d`
+    /// ([`cross_orientation_error`]): the classic first-order error of closed-loop inverse
+    /// kinematics (Chiaverini, Siciliano; Siciliano et al., *Robotics: Modelling, Planning and
+    /// Control*, 2009, §3.7.3), `= sin θ·a`, the axial vector of the skew part of `R_d·Rᵀ`. It equals
+    /// `Log` to second order (`θ − sin θ = O(θ³)`), costs no transcendental function, and shrinks
+    /// as `θ` passes π/2 (zero again at `θ = π`): a drive that stalls far from the target.
+    Cross,
+}
+
+impl OrientationError {
+    /// `log` or `cross`, as in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            OrientationError::Log => "log",
+            OrientationError::Cross => "cross",
+        }
+    }
+
+    /// Every choice, the default first.
+    pub const ALL: [OrientationError; 2] = [OrientationError::Log, OrientationError::Cross];
+
+    /// The choice named `name` in files ([`OrientationError::name`]), or `None`.
+    pub fn from_name(name: &str) -> Option<OrientationError> {
+        OrientationError::ALL.into_iter().find(|e| e.name() == name)
+    }
+
+    /// The error of `actual` towards `desired` (both in the same frame F; rad, in F).
+    #[inline]
+    pub fn of(self, desired: &Rotation3<f64>, actual: &Rotation3<f64>) -> Vector3<f64> {
+        match self {
+            OrientationError::Log => orientation_error(desired, actual),
+            OrientationError::Cross => cross_orientation_error(desired, actual),
+        }
+    }
+}
+
+/// The first-order orientation error `½·Σᵢ rᵢ × r_dᵢ` ([`OrientationError::Cross`]) between a
+/// desired rotation `R_d` (columns `r_dᵢ`) and an actual rotation `R` (columns `rᵢ`), both expressed
+/// in the same frame F; the result is expressed in F. For `R_d = exp([θ·a]×)·R` it is `sin θ·a`.
+#[inline]
+pub fn cross_orientation_error(desired: &Rotation3<f64>, actual: &Rotation3<f64>) -> Vector3<f64> {
+    let (r, d) = (actual.matrix(), desired.matrix());
+    (r.column(0).cross(&d.column(0))
+        + r.column(1).cross(&d.column(1))
+        + r.column(2).cross(&d.column(2)))
+        * 0.5
 }
 
 /// `R = Rz(yaw) · Ry(pitch) · Rx(roll)` (URDF's fixed-axis roll-pitch-yaw), angles in rad.
@@ -347,6 +406,91 @@ mod tests {
         // Rotating the actual by exp(e) (left, frame F) gives the desired.
         let corrected = rotation_exp(&e) * actual.matrix();
         assert!((corrected - desired.matrix()).norm() < 1e-12);
+    }
+
+    fn random_rotations() -> Vec<Rotation3<f64>> {
+        (0..8)
+            .map(|k| {
+                let k = k as f64;
+                Rotation3::from_euler_angles(0.7 * k - 2.0, 0.3 * k - 1.2, 1.1 * k + 0.4)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn cross_error_is_sin_theta_times_the_axis() {
+        let axes = [
+            Vector3::new(1.0, 0.0, 0.0),
+            Vector3::new(0.3, -0.5, 0.81).normalize(),
+            Vector3::new(-0.7, 0.1, -0.2).normalize(),
+        ];
+        for actual in random_rotations() {
+            for axis in axes {
+                for angle in [0.0, 1e-6, 0.1, 0.8, PI / 2.0, 2.5, PI] {
+                    // R_d = exp([θ·a]×)·R: the rotation by θ about a (in F) that takes R to R_d.
+                    let desired = Rotation3::from_matrix_unchecked(
+                        rotation_exp(&(axis * angle)) * actual.matrix(),
+                    );
+                    let e = OrientationError::Cross.of(&desired, &actual);
+                    assert!(
+                        (e - axis * angle.sin()).norm() < 1e-14,
+                        "θ = {angle}: {e:?} vs {:?}",
+                        axis * angle.sin()
+                    );
+                    let log = OrientationError::Log.of(&desired, &actual);
+                    if angle < PI {
+                        assert!((log - axis * angle).norm() < 1e-9, "θ = {angle}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn cross_error_is_zero_at_agreement_and_expressed_in_the_common_frame() {
+        for r in random_rotations() {
+            assert!(cross_orientation_error(&r, &r).norm() < 1e-15);
+            assert_eq!(OrientationError::Log.of(&r, &r), orientation_error(&r, &r));
+        }
+        // Both rotations re-expressed in another frame G (Q = G ← F): the error turns with them.
+        let rotations = random_rotations();
+        let q = Rotation3::from_euler_angles(0.4, -1.0, 2.2);
+        for pair in rotations.windows(2) {
+            let (desired, actual) = (pair[0], pair[1]);
+            let in_f = cross_orientation_error(&desired, &actual);
+            let in_g = cross_orientation_error(&(q * desired), &(q * actual));
+            assert!((in_g - q * in_f).norm() < 1e-14);
+        }
+    }
+
+    /// `Cross` = `Log` to second order: the gap is `θ − sin θ ≈ θ³/6`, shrinking 1000× when θ
+    /// shrinks 10×.
+    #[test]
+    fn cross_error_equals_the_log_to_second_order() {
+        let axis = Vector3::new(0.3, -0.5, 0.81).normalize();
+        for actual in random_rotations() {
+            let mut last = f64::INFINITY;
+            for angle in [1e-1, 1e-2, 1e-3] {
+                let desired = Rotation3::from_matrix_unchecked(
+                    rotation_exp(&(axis * angle)) * actual.matrix(),
+                );
+                let gap = (OrientationError::Cross.of(&desired, &actual)
+                    - OrientationError::Log.of(&desired, &actual))
+                .norm();
+                assert!(gap <= angle.powi(3) / 6.0 + 1e-15, "θ = {angle}: {gap:e}");
+                assert!(gap < 2e-3 * last, "θ = {angle}: {gap:e} after {last:e}");
+                last = gap;
+            }
+        }
+    }
+
+    #[test]
+    fn orientation_errors_are_named_as_in_files() {
+        for e in OrientationError::ALL {
+            assert_eq!(OrientationError::from_name(e.name()), Some(e));
+        }
+        assert_eq!(OrientationError::default(), OrientationError::Log);
+        assert_eq!(OrientationError::from_name("quaternion"), None);
     }
 
     #[test]

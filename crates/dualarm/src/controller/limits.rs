@@ -20,8 +20,10 @@
 //!   evaluated, so it never divides by zero; inside the band the tanh argument is finite and tanh
 //!   saturates without overflow.
 //!
-//! The binary activation of earlier methods (`w = 1` when critical, else 0) is offered for
-//! comparison runs. With the factor `(q_T − q)` of eq. (13) a binary `w` still gives a *continuous*
+//! Two other activations are offered for comparison runs, never the default: the cubic smoothstep
+//! `w = t²·(3 − 2t)`, `t = 1 − α/β` clamped to `[0, 1]` (C¹: its slope vanishes at both ends of the
+//! band; the activation of the C++/Eigen step we time ourselves against, docs/controller.md), and
+//! the binary activation of earlier methods (`w = 1` when critical, else 0). With the factor `(q_T − q)` of eq. (13) a binary `w` still gives a *continuous*
 //! velocity (the term is zero at the threshold) but a *jump in acceleration* when the threshold is
 //! crossed (docs/paper-notes.md §13).
 
@@ -34,15 +36,28 @@ pub enum Activation {
     Smooth,
     /// 1 inside the band or beyond the limit, 0 outside: the earlier methods' switch.
     Binary,
+    /// The cubic smoothstep [`cubic_activation`]: `t²·(3 − 2t)` with `t = 1 − α/β` clamped to
+    /// `[0, 1]`; C¹ (value and slope continuous) at both ends of the band, not C². Not the paper's:
+    /// a cheaper transition, as in the C++/Eigen step of the side-by-side benchmark.
+    Cubic,
 }
 
 impl Activation {
-    /// `smooth` or `binary`, as in files and summaries.
+    /// `smooth`, `binary` or `cubic`, as in files and summaries.
     pub fn name(self) -> &'static str {
         match self {
             Activation::Smooth => "smooth",
             Activation::Binary => "binary",
+            Activation::Cubic => "cubic",
         }
+    }
+
+    /// Every activation, the default first.
+    pub const ALL: [Activation; 3] = [Activation::Smooth, Activation::Binary, Activation::Cubic];
+
+    /// The activation named `name` in files ([`Activation::name`]), or `None`.
+    pub fn from_name(name: &str) -> Option<Activation> {
+        Activation::ALL.into_iter().find(|a| a.name() == name)
     }
 
     /// `w(α)` for a distance `alpha` to a limit and a band `beta > 0` (both in rad or m).
@@ -57,6 +72,7 @@ impl Activation {
                     0.0
                 }
             }
+            Activation::Cubic => cubic_activation(alpha, beta),
         }
     }
 }
@@ -74,6 +90,48 @@ pub fn smooth_activation(alpha: f64, beta: f64) -> f64 {
     let x = alpha / beta;
     let argument = 1.0 / (1.0 - x) - 1.0 / x;
     0.5 * (1.0 - argument.tanh())
+}
+
+/// The cubic smoothstep `w = t²·(3 − 2t)` with `t = 1 − α/β` clamped to `[0, 1]`, for a distance
+/// `alpha` to a limit and a band `beta > 0` (rad or m): 1 at and beyond the limit (`α ≤ 0`), 0 at and
+/// beyond the threshold (`α ≥ β`), `½` at `α = β/2`, monotone in between. Its slope
+/// `dw/dα = −6·t·(1 − t)/β` vanishes at both ends, so `w` is C¹ there (its second derivative jumps
+/// by `±6/β²`). No division by `α`, no transcendental function.
+#[inline]
+pub fn cubic_activation(alpha: f64, beta: f64) -> f64 {
+    let t = (1.0 - alpha / beta).clamp(0.0, 1.0);
+    t * t * (3.0 - 2.0 * t)
+}
+
+/// What the repulsion `q̇⁺ = h·w·(q_T − q)` of eq. (13) pulls a joint towards.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[non_exhaustive]
+pub enum RepulsionTarget {
+    /// Eq. (13): `q_T` is the threshold of the nearer limit's side (`q_Tmin` or `q_Tmax`).
+    #[default]
+    Threshold,
+    /// The middle of the joint's range, `q_T = (q_Lmin + q_Lmax)/2` (a posture target, as the
+    /// C++/Eigen step of the side-by-side benchmark): the joint is pushed back further than its
+    /// threshold, with the same activation `w`. Not the paper's.
+    Centre,
+}
+
+impl RepulsionTarget {
+    /// `threshold` or `centre`, as in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            RepulsionTarget::Threshold => "threshold",
+            RepulsionTarget::Centre => "centre",
+        }
+    }
+
+    /// Every target, the default first.
+    pub const ALL: [RepulsionTarget; 2] = [RepulsionTarget::Threshold, RepulsionTarget::Centre];
+
+    /// The target named `name` in files ([`RepulsionTarget::name`]), or `None`.
+    pub fn from_name(name: &str) -> Option<RepulsionTarget> {
+        RepulsionTarget::ALL.into_iter().find(|t| t.name() == name)
+    }
 }
 
 /// The limits of one joint (Table 1/4 of the paper), in the joint's variable (rad or m).
@@ -96,7 +154,8 @@ pub struct JointLimit {
 pub struct Repulsion {
     /// w ∈ [0, 1].
     pub weight: f64,
-    /// The nearest threshold q_T.
+    /// The target q_T: the nearest threshold (eq. 13), or the range's centre
+    /// ([`RepulsionTarget::Centre`]).
     pub target: f64,
     /// `q̇⁺ = h·w·(q_T − q)` (rad/s or m/s).
     pub velocity: f64,
@@ -172,18 +231,35 @@ impl JointLimit {
         Ok(())
     }
 
-    /// The repulsion at joint position `q` (eq. 13-15).
+    /// The repulsion at joint position `q` (eq. 13-15), towards the nearer threshold.
     #[inline]
     pub fn repulsion(&self, q: f64, activation: Activation) -> Repulsion {
+        self.repulsion_towards(q, activation, RepulsionTarget::Threshold)
+    }
+
+    /// The repulsion at joint position `q` with `activation`, towards `target` (eq. 13 with
+    /// [`RepulsionTarget::Threshold`]); the activation is evaluated on the nearer limit's side
+    /// either way.
+    #[inline]
+    pub fn repulsion_towards(
+        &self,
+        q: f64,
+        activation: Activation,
+        target: RepulsionTarget,
+    ) -> Repulsion {
         let alpha_min = q - self.lower;
         let alpha_max = self.upper - q;
         let [beta_min, beta_max] = self.bands();
-        let (alpha, beta, target) = if alpha_min < alpha_max {
+        let (alpha, beta, threshold) = if alpha_min < alpha_max {
             (alpha_min, beta_min, self.lower_threshold)
         } else {
             (alpha_max, beta_max, self.upper_threshold)
         };
         let weight = activation.weight(alpha, beta);
+        let target = match target {
+            RepulsionTarget::Threshold => threshold,
+            RepulsionTarget::Centre => 0.5 * (self.lower + self.upper),
+        };
         Repulsion {
             weight,
             target,

@@ -16,7 +16,10 @@ pub use bounds::{
     braking_speed, BoundError, BoundField, BoundsError, BoxReport, JointBound, JointBounds,
 };
 pub use cooperative::{CooperativeConfig, RelativeSpec};
-pub use limits::{smooth_activation, Activation, JointLimit, LimitError, LimitField, Repulsion};
+pub use limits::{
+    cubic_activation, smooth_activation, Activation, JointLimit, LimitError, LimitField, Repulsion,
+    RepulsionTarget,
+};
 pub use priority::{analyse_redundancy, ArmSet, PriorityMode, RedundancyAnalysis};
 pub use stack::{
     ConfigError, JointLimitTerm, StackConfig, TargetError, DEFAULT_MAX_JOINT_SPEED, MAX_LEVELS,
