@@ -15,13 +15,13 @@ use crate::scenario::schema::*;
 use crate::scenario::{ik, ExtraTask, ExtraTaskKind, LoadOptions, Scenario, ScenarioError};
 use dualarm::controller::{
     Activation, ArmSet, ConfigError, Controller, CooperativeConfig, JointBounds, JointLimit,
-    PriorityMode, RelativeSpec, Target, Task, DEFAULT_MAX_JOINT_SPEED,
+    PriorityMode, RelativeSpec, RepulsionTarget, Target, Task, DEFAULT_MAX_JOINT_SPEED,
 };
 use dualarm::kinematics::{Arm, KinematicsData, Rig, RigData};
 use dualarm::linalg::{HierarchyForm, InverseMethod};
 use dualarm::model::dh::XyzRpy;
 use dualarm::model::{load_model, ChainSelection, SerialChain};
-use dualarm::spatial::{unit_vector, Component, Components, Pose};
+use dualarm::spatial::{unit_vector, Component, Components, OrientationError, Pose};
 
 type Result<T> = std::result::Result<T, ScenarioError>;
 
@@ -197,6 +197,15 @@ pub(crate) fn build(file: ScenarioFile, path: &Path, options: &LoadOptions) -> R
     controller.activation = match c.activation {
         ActivationName::Smooth => Activation::Smooth,
         ActivationName::Binary => Activation::Binary,
+        ActivationName::Cubic => Activation::Cubic,
+    };
+    controller.repulsion_target = match c.repulsion_target {
+        RepulsionTargetName::Threshold => RepulsionTarget::Threshold,
+        RepulsionTargetName::Centre => RepulsionTarget::Centre,
+    };
+    controller.orientation_error = match c.orientation_error {
+        OrientationErrorName::Log => OrientationError::Log,
+        OrientationErrorName::Cross => OrientationError::Cross,
     };
     controller.priority = priority;
     controller.hierarchy = match c.hierarchy {

@@ -298,6 +298,30 @@ pub enum ActivationName {
     Smooth,
     /// 0/1 switch.
     Binary,
+    /// The cubic smoothstep `t²(3 − 2t)`, `t = 1 − α/β` (C¹; not the paper's).
+    Cubic,
+}
+
+/// Orientation error name.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum OrientationErrorName {
+    /// `log(R_d·Rᵀ)`.
+    #[default]
+    Log,
+    /// `½·Σ rᵢ × r_dᵢ` (first order; not the paper's).
+    Cross,
+}
+
+/// Repulsion target name.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum RepulsionTargetName {
+    /// Eq. (13): the nearer threshold.
+    #[default]
+    Threshold,
+    /// The middle of the joint's range (not the paper's).
+    Centre,
 }
 
 /// Priority of the joint-limit term.
@@ -336,9 +360,15 @@ pub enum HierarchyName {
 #[derive(Clone, Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ControllerFile {
-    /// `smooth` or `binary`.
+    /// `smooth`, `binary` or `cubic`.
     #[serde(default)]
     pub activation: ActivationName,
+    /// `threshold` or `centre`: what the joint-limit repulsion pulls towards.
+    #[serde(default)]
+    pub repulsion_target: RepulsionTargetName,
+    /// `log` or `cross`: the orientation error of the pose tasks.
+    #[serde(default)]
+    pub orientation_error: OrientationErrorName,
     /// `auto`, `P_AB`, `P_IB`, `P_IA` or `I`.
     #[serde(default)]
     pub priority: PriorityName,

@@ -61,6 +61,60 @@ fn every_shipped_scenario_loads_and_runs() {
     }
 }
 
+/// The whole run's log and summary.
+fn run_text(scenario: &Scenario) -> (String, dualarm_sim::sim::Summary) {
+    let mut sim = Simulation::new(scenario).unwrap();
+    let mut log = CsvLog::new(Vec::new(), scenario).unwrap();
+    while sim.step().is_some() {
+        log.write_row(&sim).unwrap();
+    }
+    (String::from_utf8(log.into_inner()).unwrap(), sim.summary())
+}
+
+/// The C++/Eigen comparison's formulas (docs/controller.md) are choices of `[controller]`: the cubic
+/// activation, the first-order orientation error and the repulsion towards the range's centre parse
+/// into the controller, run, track as well as the paper's, and change the run.
+#[test]
+fn the_comparison_formulas_parse_and_run() {
+    use dualarm::controller::{Activation, RepulsionTarget};
+    use dualarm::spatial::OrientationError;
+    let paper = Scenario::parse(&base(), Path::new("paper.toml")).unwrap();
+    assert_eq!(paper.controller.activation, Activation::Smooth);
+    assert_eq!(paper.controller.orientation_error, OrientationError::Log);
+    assert_eq!(
+        paper.controller.repulsion_target,
+        RepulsionTarget::Threshold
+    );
+    let text = base().replace(
+        "activation = \"smooth\"",
+        "activation = \"cubic\"\norientation_error = \"cross\"\nrepulsion_target = \"centre\"",
+    );
+    let cpp = Scenario::parse(&text, Path::new("cpp.toml")).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(cpp.controller.activation, Activation::Cubic);
+    assert_eq!(cpp.controller.orientation_error, OrientationError::Cross);
+    assert_eq!(cpp.controller.repulsion_target, RepulsionTarget::Centre);
+    let (paper_log, paper_summary) = run_text(&paper);
+    let (cpp_log, cpp_summary) = run_text(&cpp);
+    assert_eq!(cpp_summary.failed_steps, 0);
+    assert_eq!(cpp_summary.activation, "cubic");
+    assert_ne!(paper_log, cpp_log, "the choices change nothing");
+    for (ours, theirs) in [
+        (
+            cpp_summary.max_relative_position_error_m,
+            paper_summary.max_relative_position_error_m,
+        ),
+        (
+            cpp_summary.max_relative_orientation_error_rad,
+            paper_summary.max_relative_orientation_error_rad,
+        ),
+    ] {
+        assert!(
+            ours.is_finite() && ours <= 2.0 * theirs + 1e-9,
+            "{ours} vs {theirs}"
+        );
+    }
+}
+
 #[test]
 fn hardware_scenarios_use_the_100_hz_model() {
     for file in shipped() {
@@ -177,7 +231,19 @@ fn bad_choice_names_the_valid_ones() {
     assert_names(
         &text,
         "controller.activation",
-        &["smoth", "smooth", "binary"],
+        &["smoth", "smooth", "binary", "cubic"],
+    );
+    let text = base().replace("activation = \"smooth\"", "orientation_error = \"quat\"");
+    assert_names(
+        &text,
+        "controller.orientation_error",
+        &["quat", "log", "cross"],
+    );
+    let text = base().replace("activation = \"smooth\"", "repulsion_target = \"middle\"");
+    assert_names(
+        &text,
+        "controller.repulsion_target",
+        &["middle", "threshold", "centre"],
     );
     let text = base().replace("activation = \"smooth\"", "priority = \"PIB\"");
     assert_names(&text, "controller.priority", &["P_IB", "auto"]);

@@ -14,13 +14,13 @@
 //! promotion `P_X` of eq. (18) chosen explicitly or from the redundancy left to each arm.
 
 use crate::controller::bounds::JointBounds;
-use crate::controller::limits::{Activation, JointLimit};
+use crate::controller::limits::{Activation, JointLimit, RepulsionTarget};
 use crate::controller::priority::PriorityMode;
 use crate::controller::stack::{ConfigError, JointLimitTerm, StackConfig, DEFAULT_MAX_JOINT_SPEED};
 use crate::controller::task::{Target, Task};
 use crate::kinematics::Rig;
 use crate::linalg::{HierarchyForm, InverseMethod};
-use crate::spatial::{Components, Pose};
+use crate::spatial::{Components, OrientationError, Pose};
 
 /// The relative task of one held arm (level 1).
 #[derive(Clone, Debug, PartialEq)]
@@ -51,8 +51,10 @@ pub struct CooperativeConfig {
     pub lower_levels: Vec<Vec<Task>>,
     /// One entry per joint of the rig, stacked.
     pub joint_limits: Vec<Option<JointLimit>>,
-    /// Smooth (eq. 15) or binary activation.
+    /// Smooth (eq. 15), binary or cubic activation.
     pub activation: Activation,
+    /// What the repulsion pulls towards: the nearer threshold (eq. 13) or the range's centre.
+    pub repulsion_target: RepulsionTarget,
     /// Which arms' repulsion is promoted to level 2 (eq. 18), or automatic.
     pub priority: PriorityMode,
     /// Per arm, the rows of its world Jacobian that define its own-task projector `P_X` in the
@@ -63,6 +65,9 @@ pub struct CooperativeConfig {
     pub hierarchy: HierarchyForm,
     /// How Jacobians are inverted.
     pub inverse: InverseMethod,
+    /// The orientation error of the relative and master tasks: `log(R_d·Rᵀ)` (the paper's) or
+    /// `½·Σ rᵢ × r_dᵢ`.
+    pub orientation_error: OrientationError,
     /// The uniform speed bound (rad/s or m/s).
     pub max_joint_speed: f64,
     /// Hard joint bounds kept by saturation in the null space (`None`: the paper's controller).
@@ -71,8 +76,8 @@ pub struct CooperativeConfig {
 
 impl CooperativeConfig {
     /// The paper's settings for 3-D arms: full relative poses and a full master pose, gains 10/s, no
-    /// joint limits, smooth activation, automatic priority, the paper's form, the damped inverse,
-    /// the default speed bound.
+    /// joint limits, smooth activation towards the thresholds, automatic priority, the paper's form,
+    /// the damped inverse, the log-map orientation error, the default speed bound.
     pub fn new(rig: &Rig, master: usize) -> CooperativeConfig {
         let arms = rig.arm_count();
         CooperativeConfig {
@@ -90,10 +95,12 @@ impl CooperativeConfig {
             lower_levels: Vec::new(),
             joint_limits: vec![None; rig.dof()],
             activation: Activation::Smooth,
+            repulsion_target: RepulsionTarget::Threshold,
             priority: PriorityMode::Auto,
             projector_components: vec![Components::ALL; arms],
             hierarchy: HierarchyForm::Paper,
             inverse: InverseMethod::DAMPED,
+            orientation_error: OrientationError::Log,
             max_joint_speed: DEFAULT_MAX_JOINT_SPEED,
             bounds: None,
         }
@@ -168,6 +175,7 @@ impl CooperativeConfig {
         let joint_limits = Some(JointLimitTerm {
             limits: self.joint_limits.clone(),
             activation: self.activation,
+            target: self.repulsion_target,
             priority: self.priority,
             promote_to: 1,
             own_task_rows: own,
@@ -177,6 +185,7 @@ impl CooperativeConfig {
             joint_limits,
             form: self.hierarchy,
             inverse: self.inverse,
+            orientation_error: self.orientation_error,
             max_joint_speed: self.max_joint_speed,
             bounds: self.bounds.clone(),
         })

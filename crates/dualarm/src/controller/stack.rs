@@ -3,12 +3,12 @@
 //! of it sits, the form of the hierarchy, the inverse and the speed bound.
 
 use crate::controller::bounds::{BoundsError, JointBounds};
-use crate::controller::limits::{Activation, JointLimit, LimitError};
+use crate::controller::limits::{Activation, JointLimit, LimitError, RepulsionTarget};
 use crate::controller::priority::{ArmSet, PriorityMode};
 use crate::controller::task::{Task, TaskKind};
 use crate::kinematics::Rig;
 use crate::linalg::{HierarchyForm, InverseError, InverseMethod};
-use crate::spatial::Components;
+use crate::spatial::{Components, OrientationError};
 
 /// The largest number of priority levels (so that [`crate::controller::StepStatus`] has a fixed
 /// size and stays `Copy`).
@@ -34,8 +34,10 @@ pub const DEFAULT_MAX_JOINT_SPEED: f64 = 10.0;
 pub struct JointLimitTerm {
     /// One entry per joint of the rig, stacked (`None`: no repulsion).
     pub limits: Vec<Option<JointLimit>>,
-    /// Smooth (eq. 15) or binary activation.
+    /// Smooth (eq. 15), binary or cubic activation.
     pub activation: Activation,
+    /// What the repulsion pulls towards: the nearer threshold (eq. 13) or the range's centre.
+    pub target: RepulsionTarget,
     /// Which arms are promoted ([`PriorityMode::Auto`]: from the redundancy left by levels
     /// `0..=promote_to`).
     pub priority: PriorityMode,
@@ -47,12 +49,13 @@ pub struct JointLimitTerm {
 }
 
 impl JointLimitTerm {
-    /// No limit yet on a rig of `arms` arms with `dof` joints: smooth activation, automatic
-    /// priority, promotion to level 1, own-task rows of all six components.
+    /// No limit yet on a rig of `arms` arms with `dof` joints: smooth activation towards the
+    /// thresholds, automatic priority, promotion to level 1, own-task rows of all six components.
     pub fn new(dof: usize, arms: usize) -> JointLimitTerm {
         JointLimitTerm {
             limits: vec![None; dof],
             activation: Activation::Smooth,
+            target: RepulsionTarget::Threshold,
             priority: PriorityMode::Auto,
             promote_to: 1,
             own_task_rows: vec![Components::ALL; arms],
@@ -71,6 +74,9 @@ pub struct StackConfig {
     pub form: HierarchyForm,
     /// How the levels' Jacobians are inverted.
     pub inverse: InverseMethod,
+    /// The orientation error of every pose task (the rotation rows of `e` in `ẋ_d + K·e`): the
+    /// log map `log(R_d·Rᵀ)` (the default) or the first-order `½·Σ rᵢ × r_dᵢ`.
+    pub orientation_error: OrientationError,
     /// The uniform speed bound (rad/s or m/s), finite and > 0. Without hard bounds the command is
     /// scaled down uniformly to respect it; with them it caps every joint's `max_velocity`.
     pub max_joint_speed: f64,
@@ -81,14 +87,15 @@ pub struct StackConfig {
 }
 
 impl StackConfig {
-    /// A stack of `levels`, no joint limits, the paper's form, the damped inverse, the default speed
-    /// bound.
+    /// A stack of `levels`, no joint limits, the paper's form, the damped inverse, the log-map
+    /// orientation error, the default speed bound.
     pub fn new(levels: Vec<Vec<Task>>) -> StackConfig {
         StackConfig {
             levels,
             joint_limits: None,
             form: HierarchyForm::Paper,
             inverse: InverseMethod::DAMPED,
+            orientation_error: OrientationError::Log,
             max_joint_speed: DEFAULT_MAX_JOINT_SPEED,
             bounds: None,
         }

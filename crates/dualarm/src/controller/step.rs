@@ -4,7 +4,7 @@
 use nalgebra::{Matrix6xX, Vector6};
 
 use crate::controller::bounds::BoundState;
-use crate::controller::limits::{Activation, JointLimit};
+use crate::controller::limits::{Activation, JointLimit, RepulsionTarget};
 use crate::controller::priority::{analyse_redundancy, ArmSet, PriorityMode, RedundancyAnalysis};
 use crate::controller::stack::{ConfigError, StackConfig, TargetError, MAX_LEVELS};
 use crate::controller::task::{check_pose, Target, Task, TaskKind};
@@ -13,7 +13,7 @@ use crate::linalg::{
     Hierarchy, HierarchyForm, Level, LevelReport, LevelShape, RowInverse, TaskInverse, TaskMatrix,
     VelocityBox,
 };
-use crate::spatial::{orientation_error, Components, Pose, Twist};
+use crate::spatial::{Components, OrientationError, Pose, Twist};
 
 /// A task of a controller, by its place in the stack (levels in order, tasks in order within a
 /// level). [`Controller::task_id`] finds one by name.
@@ -142,6 +142,8 @@ struct Slot {
     row: usize,
     /// The only task of a `Six` level, written in twist-row order.
     native: bool,
+    /// The stack's orientation error (pose tasks).
+    orientation: OrientationError,
     pose: Pose,
     twist: Twist,
     q_d: Vec<f64>,
@@ -162,6 +164,7 @@ struct LevelBuffers {
 struct LimitState {
     limits: Vec<Option<JointLimit>>,
     activation: Activation,
+    target: RepulsionTarget,
     promote_to: usize,
     promoted: ArmSet,
     limited_arms: ArmSet,
@@ -256,9 +259,9 @@ fn check_joints(n: usize, positions: &[f64], velocities: &[f64]) -> Result<(), T
     }
 }
 
-fn pose_error(desired: &Pose, actual: &Pose) -> Vector6<f64> {
+fn pose_error(desired: &Pose, actual: &Pose, orientation: OrientationError) -> Vector6<f64> {
     let e_p = desired.translation.vector - actual.translation.vector;
-    let e_o = orientation_error(&desired.rotation, &actual.rotation);
+    let e_o = orientation.of(&desired.rotation, &actual.rotation);
     Vector6::new(e_p.x, e_p.y, e_p.z, e_o.x, e_o.y, e_o.z)
 }
 
@@ -285,7 +288,7 @@ impl Controller {
             }
             let mut row = 0;
             for task in tasks {
-                slots.push(Slot::new(task, l, row, native));
+                slots.push(Slot::new(task, l, row, native, config.orientation_error));
                 if let TaskKind::Posture { joints } = &task.kind {
                     for (k, &j) in joints.iter().enumerate() {
                         matrix.set(row + k, j, 1.0);
@@ -364,6 +367,7 @@ impl Controller {
                 Some(LimitState {
                     limits: term.limits.clone(),
                     activation: term.activation,
+                    target: term.target,
                     promote_to: term.promote_to,
                     promoted,
                     limited_arms,
@@ -868,7 +872,7 @@ impl LimitState {
         for (i, limit) in self.limits.iter().enumerate() {
             match limit {
                 Some(limit) => {
-                    let rep = limit.repulsion(q[i], self.activation);
+                    let rep = limit.repulsion_towards(q[i], self.activation, self.target);
                     self.weights[i] = rep.weight;
                     self.repulsive[i] = rep.velocity;
                     status.critical_joints += rep.critical as usize;
@@ -896,7 +900,13 @@ impl LimitState {
 }
 
 impl Slot {
-    fn new(task: &Task, level: usize, row: usize, native: bool) -> Slot {
+    fn new(
+        task: &Task,
+        level: usize,
+        row: usize,
+        native: bool,
+        orientation: OrientationError,
+    ) -> Slot {
         let kind = match &task.kind {
             TaskKind::RelativePose { arm, reference } => SlotKind::Relative {
                 arm: *arm,
@@ -916,6 +926,7 @@ impl Slot {
             level,
             row,
             native,
+            orientation,
             pose: Pose::identity(),
             twist: Twist::zeros(),
             q_d: Vec::new(),
@@ -965,7 +976,7 @@ impl Slot {
         match self.kind {
             SlotKind::Relative { arm, reference } => {
                 let actual = data.relative_pose(reference, arm);
-                let e = pose_error(&self.pose, &actual);
+                let e = pose_error(&self.pose, &actual, self.orientation);
                 self.error.copy_from_slice(e.as_slice());
                 match (&mut level.matrix, self.native) {
                     (TaskMatrix::Six { matrix, .. }, true) => {
@@ -981,7 +992,7 @@ impl Slot {
             }
             SlotKind::Tool { arm } => {
                 let actual = data.world_from_tool(arm);
-                let e = pose_error(&self.pose, actual);
+                let e = pose_error(&self.pose, actual, self.orientation);
                 self.error.copy_from_slice(e.as_slice());
                 let offset = rig.offset(arm);
                 match (&mut level.matrix, self.native) {
