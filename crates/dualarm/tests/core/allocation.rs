@@ -1,14 +1,16 @@
 //! The control step never allocates: a counting global allocator sees zero allocations over
-//! 10 000 steps after a warm-up, for every combination of hierarchy form and inverse.
+//! 10 000 steps after a warm-up, for every combination of hierarchy form and inverse, with the
+//! paper's formulas and with the C++ comparison's (cubic activation towards the range's centre,
+//! first-order orientation error).
 
 use crate::pair;
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
-use dualarm::controller::JointLimit;
+use dualarm::controller::{Activation, JointLimit, RepulsionTarget};
 use dualarm::linalg::{HierarchyForm, InverseMethod};
-use dualarm::spatial::Twist;
+use dualarm::spatial::{OrientationError, Twist};
 
 struct Counting;
 
@@ -41,46 +43,63 @@ static ALLOCATOR: Counting = Counting;
 #[test]
 fn ten_thousand_steps_allocate_nothing() {
     let arms = pair::experiment();
-    for form in [HierarchyForm::Paper, HierarchyForm::Exact] {
-        for inverse in [InverseMethod::EXACT, InverseMethod::DAMPED] {
-            let mut config = pair::config(&arms, false);
-            config.hierarchy = form;
-            config.inverse = inverse;
-            config.max_joint_speed = 1.0;
-            config.joint_limits[2] = Some(JointLimit::symmetric_band(0.1, 0.59, 0.05, 20.0));
-            config.joint_limits[6] = Some(JointLimit::symmetric_band(0.1, 0.88, 0.05, 20.0));
-            let mut c =
-                pair::cooperative(&arms, &config, &pair::EXPERIMENT_Q_A, &pair::EXPERIMENT_Q_B);
-            let mut q = pair::stacked(&pair::EXPERIMENT_Q_A, &pair::EXPERIMENT_Q_B);
-            let mut target = *pair::kinematics(&arms, &pair::EXPERIMENT_Q_A, &pair::EXPERIMENT_Q_B)
-                .world_from_a_tool();
-            let feed_forward = Twist::new(0.01, 0.0, 0.0, 0.0, 0.0, 0.0);
-            let mut qdot = [0.0; 13];
-            let dt = 1e-3;
-            let mut run = |steps: usize, c: &mut pair::Cooperative| {
-                for _ in 0..steps {
-                    c.controller
-                        .set_pose_target(c.master, &target, &feed_forward)
-                        .unwrap();
-                    let status = c.controller.step(&q, &mut qdot);
-                    assert_eq!(status.outcome, dualarm::controller::StepOutcome::Ok);
-                    for i in 0..13 {
-                        q[i] += qdot[i] * dt;
-                    }
-                    target.translation.vector.x += 0.01 * dt;
+    let formulas = [
+        (
+            OrientationError::Log,
+            Activation::Smooth,
+            RepulsionTarget::Threshold,
+        ),
+        (
+            OrientationError::Cross,
+            Activation::Cubic,
+            RepulsionTarget::Centre,
+        ),
+    ];
+    for (form, inverse, (orientation, activation, repulsion_target)) in
+        [HierarchyForm::Paper, HierarchyForm::Exact]
+            .into_iter()
+            .flat_map(|f| [InverseMethod::EXACT, InverseMethod::DAMPED].map(|i| (f, i)))
+            .flat_map(|(f, i)| formulas.map(|x| (f, i, x)))
+    {
+        let mut config = pair::config(&arms, false);
+        config.hierarchy = form;
+        config.inverse = inverse;
+        config.orientation_error = orientation;
+        config.activation = activation;
+        config.repulsion_target = repulsion_target;
+        config.max_joint_speed = 1.0;
+        config.joint_limits[2] = Some(JointLimit::symmetric_band(0.1, 0.59, 0.05, 20.0));
+        config.joint_limits[6] = Some(JointLimit::symmetric_band(0.1, 0.88, 0.05, 20.0));
+        let mut c = pair::cooperative(&arms, &config, &pair::EXPERIMENT_Q_A, &pair::EXPERIMENT_Q_B);
+        let mut q = pair::stacked(&pair::EXPERIMENT_Q_A, &pair::EXPERIMENT_Q_B);
+        let mut target = *pair::kinematics(&arms, &pair::EXPERIMENT_Q_A, &pair::EXPERIMENT_Q_B)
+            .world_from_a_tool();
+        let feed_forward = Twist::new(0.01, 0.0, 0.0, 0.0, 0.0, 0.0);
+        let mut qdot = [0.0; 13];
+        let dt = 1e-3;
+        let mut run = |steps: usize, c: &mut pair::Cooperative| {
+            for _ in 0..steps {
+                c.controller
+                    .set_pose_target(c.master, &target, &feed_forward)
+                    .unwrap();
+                let status = c.controller.step(&q, &mut qdot);
+                assert_eq!(status.outcome, dualarm::controller::StepOutcome::Ok);
+                for i in 0..13 {
+                    q[i] += qdot[i] * dt;
                 }
-            };
-            run(100, &mut c);
-            COUNT.with(|c| c.set(0));
-            COUNTING.with(|c| c.set(true));
-            run(10_000, &mut c);
-            COUNTING.with(|c| c.set(false));
-            let count = COUNT.with(|c| c.get());
-            assert_eq!(
+                target.translation.vector.x += 0.01 * dt;
+            }
+        };
+        run(100, &mut c);
+        COUNT.with(|c| c.set(0));
+        COUNTING.with(|c| c.set(true));
+        run(10_000, &mut c);
+        COUNTING.with(|c| c.set(false));
+        let count = COUNT.with(|c| c.get());
+        assert_eq!(
                 count, 0,
-                "{form:?} {inverse:?}: {count} allocations in 10 000 steps"
+                "{form:?} {inverse:?} {orientation:?} {activation:?}: {count} allocations in 10 000 steps"
             );
-        }
     }
 }
 

@@ -8,23 +8,27 @@
 //! `dualarm.hpp` holds the arms and the table, `controller.hpp` the step, `bench.hpp` the timing);
 //! it is not part of this repository. The two jobs differ only where this crate follows the paper:
 //! the orientation error is `log(R_d·Rᵀ)` here and `½·Σ rᵢ × r_dᵢ` there, and the joint-limit
-//! activation is eq. (15) here and a smoothstep there, on the same bands (the outer 40 % of each
-//! half range) with the same weights `1/half²`. Both cost a few tens of nanoseconds of a step;
-//! `tests/core/versus_eigen.rs` checks that the rest — kinematics, task Jacobians, inverses and the
-//! hierarchy — gives the same command.
+//! repulsion is eq. (13)-(15) here (tanh activation, towards the nearer threshold) and a cubic
+//! smoothstep towards the centre of the range there, on the same bands (the outer 40 % of each half
+//! range) with the same weights `1/half²`. [`Formulas::Cpp`] configures our controller with the C++
+//! side's formulas (all three are choices of the library, never its defaults);
+//! `tests/core/versus_eigen.rs` checks that it then reproduces the stored C++ command, and that with
+//! the paper's formulas the rest — kinematics, task Jacobians, inverses and the hierarchy — gives
+//! the same command as a transcription of the C++ step.
 
 #![allow(dead_code)] // the bench and the tests use different parts
 
 use std::f64::consts::PI;
 
 use dualarm::controller::{
-    ArmSet, Controller, CooperativeConfig, JointLimit, PriorityMode, RelativeSpec, TaskId,
+    Activation, ArmSet, Controller, CooperativeConfig, JointLimit, PriorityMode, RelativeSpec,
+    RepulsionTarget, TaskId,
 };
 use dualarm::kinematics::{Arm, Rig, RigData};
 use dualarm::linalg::{HierarchyForm, InverseMethod};
 use dualarm::model::dh::{DhConvention, DhJointType, DhRow, DhTable};
 use dualarm::model::SerialChain;
-use dualarm::spatial::{pose_from_xyz_rpy, Components, Pose, Twist};
+use dualarm::spatial::{pose_from_xyz_rpy, Components, OrientationError, Pose, Twist};
 
 /// Joints of arm A (the master), of arm B and of the rig.
 pub const NA: usize = 6;
@@ -204,8 +208,27 @@ pub fn joint_limit(j: usize) -> JointLimit {
     JointLimit::symmetric_band(c - h, c + h, BAND * h, 1.0 / (h * h))
 }
 
+/// The formulas where the two jobs may differ.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Formulas {
+    /// The paper's (our defaults): `log(R_d·Rᵀ)`, eq. (15)'s tanh towards the nearer threshold.
+    Paper,
+    /// The C++ side's: `½·Σ rᵢ × r_dᵢ`, the cubic smoothstep towards the range's centre.
+    Cpp,
+}
+
 /// The paper's stack for the job, in `form` with `inverse`.
 pub fn config(rig: &Rig, form: HierarchyForm, inverse: InverseMethod) -> CooperativeConfig {
+    config_with(rig, form, inverse, Formulas::Paper)
+}
+
+/// The stack for the job with `formulas`, in `form` with `inverse`.
+pub fn config_with(
+    rig: &Rig,
+    form: HierarchyForm,
+    inverse: InverseMethod,
+    formulas: Formulas,
+) -> CooperativeConfig {
     let (relative, _) = targets(rig);
     let mut config = CooperativeConfig::new(rig, 0);
     config.relative[1] = RelativeSpec {
@@ -221,15 +244,31 @@ pub fn config(rig: &Rig, form: HierarchyForm, inverse: InverseMethod) -> Coopera
     config.inverse = inverse;
     // The C++ step has no speed bound.
     config.max_joint_speed = 1e9;
+    if formulas == Formulas::Cpp {
+        config.orientation_error = OrientationError::Cross;
+        config.activation = Activation::Cubic;
+        config.repulsion_target = RepulsionTarget::Centre;
+    }
     config
 }
 
 /// The controller for the job, both targets set with their feed-forward twists.
 pub fn controller(form: HierarchyForm, inverse: InverseMethod) -> Controller {
+    controller_with(form, inverse, Formulas::Paper)
+}
+
+/// The controller for the job with `formulas`, both targets set with their feed-forward twists.
+pub fn controller_with(
+    form: HierarchyForm,
+    inverse: InverseMethod,
+    formulas: Formulas,
+) -> Controller {
     let rig = rig();
     let (relative, master) = targets(&rig);
-    let mut controller = Controller::new(&rig, config(&rig, form, inverse).stack(&rig).unwrap())
-        .expect("a valid stack");
+    let stack = config_with(&rig, form, inverse, formulas)
+        .stack(&rig)
+        .unwrap();
+    let mut controller = Controller::new(&rig, stack).expect("a valid stack");
     let set = |c: &mut Controller, name: &str, pose: &Pose, twist: [f64; 6]| {
         let id: TaskId = c.task_id(name).expect("the preset's task");
         c.set_pose_target(id, pose, &Twist::from_column_slice(&twist))

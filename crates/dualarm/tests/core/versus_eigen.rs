@@ -12,6 +12,10 @@
 //!    inverse against the SVD pseudo-inverse wherever every Jacobian of the step is well enough
 //!    conditioned for the Gram matrix's precision (see `linalg::inverse`), and the damped inverse
 //!    with constant damping (λ = 0.01) against damped least squares everywhere.
+//! 3. Configured with the C++ side's formulas (`OrientationError::Cross`, `Activation::Cubic`,
+//!    `RepulsionTarget::Centre`: [`eigen_job::Formulas::Cpp`]), our [`Controller`] itself gives the
+//!    stored C++ command to 1e-9, with no transcription between: the exact inverse against the SVD
+//!    where the step's Jacobians are well conditioned, constant damping against DLS everywhere.
 
 // Index loops mirror the C++ code they transcribe.
 #![allow(clippy::needless_range_loop)]
@@ -347,4 +351,72 @@ fn our_step_equals_the_cpp_method_where_the_methods_agree() {
         "exact vs SVD: {compared} of {TABLE} configurations, worst {worst_exact:.1e}; \
          constant damping vs DLS: all, worst {worst_dls:.1e}"
     );
+}
+
+/// The direct check: our controller with the C++ formulas against the C++ command itself.
+#[test]
+fn our_step_with_the_cpp_formulas_reproduces_the_cpp_command() {
+    let reference = Reference::new();
+    let cpp = eigen_job::Formulas::Cpp;
+    let mut exact = eigen_job::controller_with(HierarchyForm::Paper, InverseMethod::EXACT, cpp);
+    let mut dls = eigen_job::controller_with(
+        HierarchyForm::Paper,
+        InverseMethod::constant_damping(LAMBDA_SQ.sqrt()),
+        cpp,
+    );
+    let (mut exact_rows, mut dls_rows) = (0, 0);
+    let (mut worst_exact, mut worst_dls) = (0.0f64, 0.0f64);
+    for (variant, k, expected) in fixture() {
+        let q = eigen_job::configuration(k);
+        // Joints inside their bands, so that the activation and the target are exercised.
+        let banded = (0..N)
+            .filter(|&j| {
+                eigen_job::joint_limit(j)
+                    .repulsion(q[j], Activation::Smooth)
+                    .critical
+            })
+            .count();
+        assert!(
+            banded >= 4,
+            "configuration {k}: {banded} joints in their bands"
+        );
+        if variant == "svd" {
+            if reference.condition(&q) > WELL_CONDITIONED {
+                continue;
+            }
+            let d = relative_difference(&command(&mut exact, &q), &expected);
+            assert!(d < 1e-9, "exact vs SVD, configuration {k}: {d:e}");
+            worst_exact = worst_exact.max(d);
+            exact_rows += 1;
+        } else {
+            let d = relative_difference(&command(&mut dls, &q), &expected);
+            assert!(
+                d < 1e-9,
+                "constant damping vs DLS, configuration {k}: {d:e}"
+            );
+            worst_dls = worst_dls.max(d);
+            dls_rows += 1;
+        }
+    }
+    assert_eq!(dls_rows, 8);
+    assert!(exact_rows >= 7, "{exact_rows} of 8 SVD rows compared");
+    eprintln!(
+        "C++ formulas against the C++ command: exact vs SVD {exact_rows} of 8, worst \
+         {worst_exact:.1e}; constant damping vs DLS 8 of 8, worst {worst_dls:.1e}"
+    );
+    // The paper's formulas do not give the C++ command: the check above can fail.
+    let mut paper = eigen_job::controller(
+        HierarchyForm::Paper,
+        InverseMethod::constant_damping(LAMBDA_SQ.sqrt()),
+    );
+    let (_, k, expected) = &fixture()[1];
+    let d = relative_difference(
+        &command(&mut paper, &eigen_job::configuration(*k)),
+        expected,
+    );
+    assert!(
+        d > 1e-3,
+        "the paper's formulas give the C++ command ({d:e})"
+    );
+    eprintln!("the paper's formulas against the C++ command, configuration {k}: {d:.1e}");
 }
