@@ -19,8 +19,11 @@
 //!
 //! Variants: the control step of eq. (16) with each inverse (`damped`: our default, damping only
 //! near singularities; `exact`; `dls`: constant damping λ = 0.01, the C++ DLS) and form (`paper`,
-//! `exact_form`); everything of a step but its linear algebra (`front`); forward kinematics and the
-//! tool Jacobian of each arm (`fk_lwr7`, `fk_jaco6`) and of
+//! `exact_form`), with the paper's formulas (`log(R_d·Rᵀ)`, eq. 15's tanh towards the nearer
+//! threshold) and, suffixed `_cpp`, with the C++ job's (`½·Σ rᵢ × r_dᵢ`, the cubic smoothstep
+//! towards the range's centre: the same job as the C++ step, whose command it reproduces,
+//! `tests/core/versus_eigen.rs`); everything of a step but its linear algebra (`front`, and
+//! `front_cpp`); forward kinematics and the tool Jacobian of each arm (`fk_lwr7`, `fk_jaco6`) and of
 //! both (`fk_both`).
 
 #[path = "../tests/core/eigen_job.rs"]
@@ -28,14 +31,14 @@ mod eigen_job;
 
 use std::hint::black_box;
 
-use dualarm::controller::{Activation, Controller, JointLimit};
+use dualarm::controller::{Activation, Controller, JointLimit, RepulsionTarget};
 use dualarm::kinematics::{KinematicsData, Rig, RigData};
 use dualarm::linalg::{HierarchyForm, InverseMethod};
 use dualarm::model::SerialChain;
-use dualarm::spatial::{orientation_error, Pose};
+use dualarm::spatial::{OrientationError, Pose};
 use nalgebra::Matrix6xX;
 
-use eigen_job::{N, NA, TABLE};
+use eigen_job::{Formulas, N, NA, TABLE};
 
 /// Thread CPU time (ns).
 fn cpu_ns() -> f64 {
@@ -85,10 +88,15 @@ struct Step {
 }
 
 impl Step {
-    fn new(name: &'static str, form: HierarchyForm, inverse: InverseMethod) -> Step {
+    fn new(
+        name: &'static str,
+        form: HierarchyForm,
+        inverse: InverseMethod,
+        formulas: Formulas,
+    ) -> Step {
         Step {
             name,
-            controller: eigen_job::controller(form, inverse),
+            controller: eigen_job::controller_with(form, inverse, formulas),
             out: [0.0; N],
         }
     }
@@ -151,9 +159,14 @@ impl Variant for Kinematics {
 }
 
 /// Everything of a step but its linear algebra, as the C++ `front`: both arms' kinematics, the
-/// relative pose and Jacobian `J_R`, both task errors (`log(R_d·Rᵀ)`) and velocities, and the
-/// joint-limit term `H·W·(q_T − q)` (eq. 13-15), through the public API.
+/// relative pose and Jacobian `J_R`, both task errors and velocities, and the joint-limit term
+/// `H·W·(q_T − q)`, through the public API, with the paper's formulas (`log(R_d·Rᵀ)`, eq. 13-15)
+/// or the C++ job's.
 struct Front {
+    name: &'static str,
+    orientation: OrientationError,
+    activation: Activation,
+    target: RepulsionTarget,
     rig: Rig,
     data: RigData,
     relative: Pose,
@@ -163,10 +176,26 @@ struct Front {
 }
 
 impl Front {
-    fn new() -> Front {
+    fn new(name: &'static str, formulas: Formulas) -> Front {
         let rig = eigen_job::rig();
         let (relative, master) = eigen_job::targets(&rig);
+        let (orientation, activation, target) = match formulas {
+            Formulas::Paper => (
+                OrientationError::Log,
+                Activation::Smooth,
+                RepulsionTarget::Threshold,
+            ),
+            Formulas::Cpp => (
+                OrientationError::Cross,
+                Activation::Cubic,
+                RepulsionTarget::Centre,
+            ),
+        };
         Front {
+            name,
+            orientation,
+            activation,
+            target,
             data: RigData::new(&rig),
             relative_jacobian: Matrix6xX::zeros(N),
             limits: (0..N).map(eigen_job::joint_limit).collect(),
@@ -179,7 +208,7 @@ impl Front {
 
 impl Variant for Front {
     fn name(&self) -> &'static str {
-        "front"
+        self.name
     }
     #[inline(never)]
     fn call(&mut self, q: &[f64]) -> f64 {
@@ -205,13 +234,15 @@ impl Variant for Front {
             ),
         ] {
             let e_p = desired.translation.vector - actual.translation.vector;
-            let e_o = orientation_error(&desired.rotation, &actual.rotation);
+            let e_o = self.orientation.of(&desired.rotation, &actual.rotation);
             for i in 0..3 {
                 acc += (twist[i] + gain * e_p[i]) + (twist[3 + i] + gain * e_o[i]);
             }
         }
         for (limit, &q) in self.limits.iter().zip(q) {
-            acc += limit.repulsion(q, Activation::Smooth).velocity;
+            acc += limit
+                .repulsion_towards(q, self.activation, self.target)
+                .velocity;
         }
         acc
     }
@@ -267,13 +298,20 @@ fn main() {
     let exact = InverseMethod::EXACT;
     let dls = InverseMethod::constant_damping(0.01);
     let (paper, exact_form) = (HierarchyForm::Paper, HierarchyForm::Exact);
+    let (ours, cpp) = (Formulas::Paper, Formulas::Cpp);
     let mut variants: Vec<Box<dyn Variant>> = vec![
-        Box::new(Step::new("damped_paper", paper, damped)),
-        Box::new(Step::new("exact_paper", paper, exact)),
-        Box::new(Step::new("dls_paper", paper, dls)),
-        Box::new(Step::new("damped_exact_form", exact_form, damped)),
-        Box::new(Step::new("exact_exact_form", exact_form, exact)),
-        Box::new(Front::new()),
+        Box::new(Step::new("damped_paper", paper, damped, ours)),
+        Box::new(Step::new("exact_paper", paper, exact, ours)),
+        Box::new(Step::new("dls_paper", paper, dls, ours)),
+        Box::new(Step::new("damped_exact_form", exact_form, damped, ours)),
+        Box::new(Step::new("exact_exact_form", exact_form, exact, ours)),
+        Box::new(Step::new("damped_paper_cpp", paper, damped, cpp)),
+        Box::new(Step::new("exact_paper_cpp", paper, exact, cpp)),
+        Box::new(Step::new("dls_paper_cpp", paper, dls, cpp)),
+        Box::new(Step::new("damped_exact_form_cpp", exact_form, damped, cpp)),
+        Box::new(Step::new("exact_exact_form_cpp", exact_form, exact, cpp)),
+        Box::new(Front::new("front", ours)),
+        Box::new(Front::new("front_cpp", cpp)),
         Box::new(Kinematics::new("fk_both", &[0, 1])),
         Box::new(Kinematics::new("fk_lwr7", &[1])),
         Box::new(Kinematics::new("fk_jaco6", &[0])),
