@@ -11,12 +11,12 @@ use dualarm::controller::{
     Activation, ArmSet, BoundsError, BoundsStatus as LibBoundsStatus,
     ConfigError as LibConfigError, Controller as LibController, JointBound as LibJointBound,
     JointBounds as LibJointBounds, JointLimit as LibJointLimit, JointLimitTerm, PriorityMode,
-    StackConfig, StepOutcome, StepStatus as LibStepStatus, Target, TargetError, Task as LibTask,
-    TaskId, DEFAULT_MAX_JOINT_SPEED,
+    RepulsionTarget, StackConfig, StepOutcome, StepStatus as LibStepStatus, Target, TargetError,
+    Task as LibTask, TaskId, DEFAULT_MAX_JOINT_SPEED,
 };
 use dualarm::kinematics::Rig as LibRig;
 use dualarm::linalg::{HierarchyForm, InverseMethod, LevelReport};
-use dualarm::spatial::{Component, Components, Twist};
+use dualarm::spatial::{Component, Components, OrientationError, Twist};
 use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
@@ -462,7 +462,10 @@ impl JointLimit {
 ///
 /// Args:
 ///     limits: a dict from joint (stacked index, or `(arm, joint)`) to `dualarm.JointLimit`.
-///     activation: `"smooth"` (eq. 15) or `"binary"`.
+///     activation: `"smooth"` (eq. 15), `"binary"` or `"cubic"` (the smoothstep `t²(3 − 2t)`,
+///         `t = 1 − α/β` clamped to [0, 1]; C¹, not the paper's).
+///     target: what the repulsion pulls towards: `"threshold"` (eq. 13: the nearer threshold
+///         `q_T`) or `"centre"` (the middle of the joint's range; not the paper's).
 ///     priority: `"auto"` (promote each arm the levels down to `promote_to` leave no redundancy
 ///         to), or the promoted arms (a list of indices or names; `[]` promotes none).
 ///     promote_to: the level (from 0) a promoted arm's repulsion is added at (the paper's: 1).
@@ -472,6 +475,7 @@ impl JointLimit {
 pub struct JointLimits {
     limits: Vec<(Py<PyAny>, LibJointLimit)>,
     activation: Activation,
+    target: RepulsionTarget,
     priority: Option<Vec<Py<PyAny>>>,
     promote_to: usize,
     own_task_rows: Vec<(Py<PyAny>, Components)>,
@@ -481,6 +485,7 @@ impl JointLimits {
     fn resolve(&self, py: Python<'_>, rig: &LibRig) -> PyResult<JointLimitTerm> {
         let mut term = JointLimitTerm::new(rig.dof(), rig.arm_count());
         term.activation = self.activation;
+        term.target = self.target;
         term.promote_to = self.promote_to;
         for (joint, limit) in &self.limits {
             let i = joint_index(rig, joint.bind(py), "joint_limits.limits")?;
@@ -509,23 +514,26 @@ impl JointLimits {
 #[pymethods]
 impl JointLimits {
     #[new]
-    #[pyo3(signature = (limits, activation = "smooth", priority = None, promote_to = 1, own_task_rows = None))]
+    #[pyo3(signature = (limits, activation = "smooth", priority = None, promote_to = 1, own_task_rows = None, target = "threshold"))]
     fn new(
         limits: &Bound<'_, PyDict>,
         activation: &str,
         priority: Option<&Bound<'_, PyAny>>,
         promote_to: usize,
         own_task_rows: Option<&Bound<'_, PyDict>>,
+        target: &str,
     ) -> PyResult<JointLimits> {
-        let activation = match activation {
-            "smooth" => Activation::Smooth,
-            "binary" => Activation::Binary,
-            other => {
-                return Err(input_error(format!(
-                    "joint_limits.activation: '{other}'; the choices are 'smooth' and 'binary'"
-                )))
-            }
-        };
+        let activation = Activation::from_name(activation).ok_or_else(|| {
+            input_error(format!(
+                "joint_limits.activation: '{activation}'; the choices are 'smooth', 'binary' and \
+                 'cubic'"
+            ))
+        })?;
+        let target = RepulsionTarget::from_name(target).ok_or_else(|| {
+            input_error(format!(
+                "joint_limits.target: '{target}'; the choices are 'threshold' and 'centre'"
+            ))
+        })?;
         let mut list = Vec::with_capacity(limits.len());
         for (joint, limit) in limits.iter() {
             let limit: PyRef<'_, JointLimit> = limit.extract().map_err(|_| {
@@ -567,6 +575,7 @@ impl JointLimits {
         Ok(JointLimits {
             limits: list,
             activation,
+            target,
             priority,
             promote_to,
             own_task_rows: own,
@@ -1191,6 +1200,8 @@ fn read_inverse(obj: &Bound<'_, PyAny>) -> PyResult<InverseMethod> {
 ///     form: `"paper"` (eq. 10/16: `J₁⁺v₁ + P₁(J₂⁺v₂ + …)`) or `"exact"` (the recursive form in which
 ///         a lower level never disturbs a higher one).
 ///     inverse: `"damped"`, `"exact"` or a dict (see the README).
+///     orientation_error: the pose tasks' orientation error: `"log"` (`log(R_d·Rᵀ)`, the paper's)
+///         or `"cross"` (the first-order `½·Σ rᵢ × r_dᵢ` = `sin θ·axis`; not the paper's).
 ///     max_joint_speed: the uniform speed bound (rad/s or m/s): the command is scaled down,
 ///         direction kept, so that no joint exceeds it. With `bounds` it caps every joint's speed
 ///         bound instead (no uniform scaling).
@@ -1296,7 +1307,7 @@ fn target_error(error: &TargetError, what: &str) -> PyErr {
 impl Controller {
     #[new]
     // The default speed bound written as a literal, so that the signature Python shows has it.
-    #[pyo3(signature = (rig, levels, joint_limits = None, form = "paper", inverse = None, max_joint_speed = 10.0, bounds = None))]
+    #[pyo3(signature = (rig, levels, joint_limits = None, form = "paper", inverse = None, max_joint_speed = 10.0, bounds = None, orientation_error = "log"))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -1307,6 +1318,7 @@ impl Controller {
         inverse: Option<&Bound<'_, PyAny>>,
         max_joint_speed: f64,
         bounds: Option<PyRef<'_, JointBounds>>,
+        orientation_error: &str,
     ) -> PyResult<Controller> {
         let rig = &rig.rig;
         let level_list: Vec<Bound<'_, PyAny>> = levels.extract().map_err(|_| {
@@ -1345,6 +1357,12 @@ impl Controller {
         if let Some(inverse) = inverse.filter(|i| !i.is_none()) {
             stack.inverse = read_inverse(inverse)?;
         }
+        stack.orientation_error =
+            OrientationError::from_name(orientation_error).ok_or_else(|| {
+                input_error(format!(
+                    "orientation_error: '{orientation_error}'; the choices are 'log' and 'cross'"
+                ))
+            })?;
         stack.max_joint_speed = max_joint_speed;
         if let Some(limits) = joint_limits {
             stack.joint_limits = Some(limits.resolve(py, rig)?);

@@ -302,3 +302,39 @@ def test_stack_errors_name_the_task_or_field():
         dualarm.Controller(rig, [42])
     with pytest.raises(TypeError):
         dualarm.Controller("rig", [t.tool_pose("p", 0)])
+
+
+def test_the_comparison_formulas_are_choices(pair):
+    """The C++/Eigen comparison's formulas (never the defaults): the cubic activation, the repulsion
+    towards the range's centre and the first-order orientation error sin θ·axis."""
+    rig, paper, q, reference = pair
+    levels = [
+        [dualarm.Task.relative_pose("relative_b", "b", "a", gain=10.0,
+                                    target=dualarm.load_scenario(CASE_B).relative_targets["relative_b"])],
+        [dualarm.Task.tool_pose("tool_a", "a", gain=10.0)],
+    ]
+    limits = dualarm.JointLimits(
+        {("a", 2): dualarm.JointLimit(0.1, 0.59, band=0.05, gain=20.0)}, priority=["a"],
+        activation="cubic", target="centre",
+    )
+    cpp = dualarm.Controller(rig, levels, joint_limits=limits, orientation_error="cross")
+    q = np.array(q, dtype=np.float64)
+    q[2] = 0.12  # α = 0.02 inside the band β = 0.05: t = 0.6, w = t²(3 − 2t) = 0.648
+    tilted = {"tool_a": reference}
+    paper.step(q, tilted)
+    cpp.step(q, tilted)
+    assert cpp.activation_weights[2] == pytest.approx(0.648, abs=1e-12)
+    assert cpp.repulsive_velocity[2] == pytest.approx(20.0 * 0.648 * (0.345 - 0.12), abs=1e-12)
+    assert paper.repulsive_velocity[2] == pytest.approx(
+        20.0 * paper.activation_weights[2] * (0.15 - 0.12), abs=1e-12)
+    for task in ("relative_b", "tool_a"):
+        log, cross = paper.task_error(task)[3:], cpp.task_error(task)[3:]
+        angle = np.linalg.norm(log)
+        assert angle > 1e-6
+        assert np.allclose(cross, math.sin(angle) * log / angle, atol=1e-12)
+    with pytest.raises(dualarm.InputError, match="the choices are 'smooth', 'binary' and 'cubic'"):
+        dualarm.JointLimits({0: dualarm.JointLimit(-1, 1, 0.1)}, activation="tanh")
+    with pytest.raises(dualarm.InputError, match="joint_limits.target: 'middle'"):
+        dualarm.JointLimits({0: dualarm.JointLimit(-1, 1, 0.1)}, target="middle")
+    with pytest.raises(dualarm.InputError, match="orientation_error: 'quat'"):
+        dualarm.Controller(rig, levels, orientation_error="quat")

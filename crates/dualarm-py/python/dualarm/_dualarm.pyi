@@ -235,6 +235,7 @@ class JointLimits:
         priority: Union[None, str, Sequence[ArmRef]] = None,
         promote_to: int = 1,
         own_task_rows: Optional[Mapping[ArmRef, ComponentsLike]] = None,
+        target: str = "threshold",
     ) -> None: ...
 
 class JointBound:
@@ -390,6 +391,7 @@ class Controller:
         inverse: Union[None, str, Mapping[str, Any]] = None,
         max_joint_speed: float = 10.0,
         bounds: Optional[JointBounds] = None,
+        orientation_error: str = "log",
     ) -> None: ...
     def step(
         self,
