@@ -22,7 +22,7 @@
 
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
-use crate::eigen_job::{self, N, NA, NB, TABLE};
+use crate::eigen_job::{self, Formulas, N, NA, NB, TABLE};
 use dualarm::controller::{Activation, Controller};
 use dualarm::linalg::{HierarchyForm, InverseMethod};
 use dualarm::spatial::orientation_error;
@@ -30,15 +30,6 @@ use dualarm::spatial::orientation_error;
 /// The C++ DLS damping λ² and the SVD cut-off relative to σ_max.
 const LAMBDA_SQ: f64 = 1e-4;
 const RCOND: f64 = 1e-10;
-
-/// The formulas that differ between the two jobs.
-#[derive(Clone, Copy, PartialEq)]
-enum Formulas {
-    /// The C++ side's: `½·Σ rᵢ × r_dᵢ`, smoothstep activation.
-    Cpp,
-    /// Ours: `log(R_d·Rᵀ)`, eq. (15).
-    Ours,
-}
 
 #[derive(Clone, Copy, PartialEq)]
 enum Pinv {
@@ -185,7 +176,7 @@ impl Reference {
                 cpp_orientation_error(&f.r_r, &self.r_rd),
                 cpp_orientation_error(&f.r_a, &self.r_ad),
             ),
-            Formulas::Ours => (
+            Formulas::Paper => (
                 orientation_error(&rotation(self.r_rd), &rotation(f.r_r)),
                 orientation_error(&rotation(self.r_ad), &rotation(f.r_a)),
             ),
@@ -208,7 +199,7 @@ impl Reference {
                     let h = t * t * (3.0 - 2.0 * t);
                     h / (half * half) * (centre - q[j])
                 }
-                Formulas::Ours => {
+                Formulas::Paper => {
                     eigen_job::joint_limit(j)
                         .repulsion(q[j], Activation::Smooth)
                         .velocity
@@ -332,13 +323,13 @@ fn our_step_equals_the_cpp_method_where_the_methods_agree() {
     let (mut compared, mut worst_exact, mut worst_dls) = (0, 0.0f64, 0.0f64);
     for k in 0..TABLE {
         let q = eigen_job::configuration(k);
-        let expected = reference.step(&q, Formulas::Ours, Pinv::Dls);
+        let expected = reference.step(&q, Formulas::Paper, Pinv::Dls);
         let d = relative_difference(&command(&mut dls, &q), expected.as_slice());
         worst_dls = worst_dls.max(d);
         assert!(d < 1e-9, "damped, configuration {k}: {d:e}");
         let ours = command(&mut exact, &q);
         if reference.condition(&q) <= WELL_CONDITIONED {
-            let expected = reference.step(&q, Formulas::Ours, Pinv::Svd);
+            let expected = reference.step(&q, Formulas::Paper, Pinv::Svd);
             let d = relative_difference(&ours, expected.as_slice());
             worst_exact = worst_exact.max(d);
             assert!(d < 1e-9, "exact, configuration {k}: {d:e}");
@@ -357,7 +348,7 @@ fn our_step_equals_the_cpp_method_where_the_methods_agree() {
 #[test]
 fn our_step_with_the_cpp_formulas_reproduces_the_cpp_command() {
     let reference = Reference::new();
-    let cpp = eigen_job::Formulas::Cpp;
+    let cpp = Formulas::Cpp;
     let mut exact = eigen_job::controller_with(HierarchyForm::Paper, InverseMethod::EXACT, cpp);
     let mut dls = eigen_job::controller_with(
         HierarchyForm::Paper,
