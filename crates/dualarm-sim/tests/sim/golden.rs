@@ -2,7 +2,10 @@
 //!
 //! * Every `summary.json` of the shipped paper scenarios equals the one stored in
 //!   `fixtures/paper_summaries/` (written by `dualarm reproduce` before the stack-of-tasks redesign)
-//!   to 1e-9 relative, key by key; a summary may add keys, but never lose or change one.
+//!   to 1e-9 relative, key by key; a summary may add keys, but never lose or change one. Two values
+//!   both below [`NOISE`] in magnitude count as equal: at that size (m, rad, m/s, rad/s) a number is
+//!   the rounding of the arithmetic, not a result (a relative orientation error of 3.3e-14 rad, a
+//!   bound "crossed" by 5.6e-16 rad), and its digits move with any reordering of the operations.
 //! * The logs of two runs, one with the ideal robot (Case A) and one with the hardware model and its
 //!   seeded noise (Case B), hash to stored FNV-1a values: any change of a single bit of a logged
 //!   number fails.
@@ -26,12 +29,16 @@ fn fixtures_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/sim/fixtures/paper_summaries")
 }
 
+/// Below this magnitude (in the summaries' SI units) a value is rounding noise (module docs).
+const NOISE: f64 = 1e-12;
+
 /// Compares `expected` (the fixture) with `actual`, collecting the differences as key paths.
 fn compare(path: &str, expected: &Value, actual: &Value, out: &mut Vec<String>) {
     match (expected, actual) {
         (Value::Number(e), Value::Number(a)) => {
             let (e, a) = (e.as_f64().unwrap(), a.as_f64().unwrap());
-            if (e - a).abs() > 1e-9 * e.abs().max(a.abs()) {
+            let noise = e.abs() < NOISE && a.abs() < NOISE;
+            if (e - a).abs() > 1e-9 * e.abs().max(a.abs()) && !noise {
                 out.push(format!("{path}: {e:e} stored, {a:e} now"));
             }
         }
@@ -61,6 +68,24 @@ fn compare(path: &str, expected: &Value, actual: &Value, out: &mut Vec<String>) 
             }
         }
     }
+}
+
+/// The comparison passes rounding noise and nothing else: two values below [`NOISE`] are equal,
+/// a value above it is held to 1e-9 relative, and a noise-level value against a real one differs.
+#[test]
+fn the_comparison_ignores_rounding_noise_only() {
+    let differences = |e: f64, a: f64| {
+        let mut out = Vec::new();
+        compare("x", &serde_json::json!(e), &serde_json::json!(a), &mut out);
+        out.len()
+    };
+    assert_eq!(differences(3.290667030268367e-14, 3.346178181499625e-14), 0);
+    assert_eq!(differences(5.6e-16, 0.0), 0);
+    assert_eq!(differences(0.137, 0.137 * (1.0 + 5e-10)), 0);
+    assert_eq!(differences(0.137, 0.137 * (1.0 + 2e-9)), 1);
+    assert_eq!(differences(2e-12, 3e-12), 1);
+    assert_eq!(differences(5e-13, 2e-12), 1);
+    assert_eq!(differences(0.0, 1e-6), 1);
 }
 
 #[test]

@@ -39,6 +39,7 @@
 // Index loops mirror the matrix formulas (rows, columns, pivots) and are kept as written.
 #![allow(clippy::needless_range_loop)]
 
+use crate::linalg::inverse::LentFactor;
 use crate::linalg::matrix::{TaskInverse, TaskMatrix};
 
 /// The box of admissible joint velocities for one solve: `lower[i] ≤ q̇_i ≤ upper[i]` (rad/s or
@@ -101,6 +102,10 @@ pub(crate) struct BoundedSolver {
     target: Vec<f64>,
     /// Task rows in the system.
     kept: usize,
+    /// Whether the task rows' Gram block of `kkt` is formed (a lent factor defers it), and the
+    /// diagonal shift of that block.
+    task_gram_ready: bool,
+    task_shift: f64,
     /// Saturated joints: index, upper edge or not; their rows `q_j = Qᵀe_j` (row-major).
     active: Vec<usize>,
     upper_side: Vec<bool>,
@@ -166,6 +171,8 @@ impl BoundedSolver {
             rows: vec![0.0; max_rows * n],
             target: vec![0.0; max_rows],
             kept: 0,
+            task_gram_ready: true,
+            task_shift: 0.0,
             active: Vec::with_capacity(n),
             upper_side: Vec::with_capacity(n),
             qrows: vec![0.0; n * n],
@@ -247,7 +254,7 @@ impl BoundedSolver {
             } else {
                 inverse.add_pinv(matrix, target, &mut self.w1);
             }
-            rows = Some(matrix);
+            rows = Some((matrix, &*inverse));
         }
         if self.centred {
             for i in 0..n {
@@ -336,11 +343,13 @@ impl BoundedSolver {
         }
     }
 
-    /// Copies the level's task rows and target, and factors `M·Mᵀ + λ²I` with diagonal pivoting,
-    /// keeping the rows above the tolerance (all of them when damped).
+    /// Copies the level's task rows and target and the factor of `M·Mᵀ + λ²I`: the one of the
+    /// level's own inverse when it has one (six-row levels: the rows it kept, in its pivot order),
+    /// else factored here with diagonal pivoting, keeping the rows above the tolerance (all of them
+    /// when damped).
     fn load_task<F: FnMut(&mut [f64], bool)>(
         &mut self,
-        matrix: Option<&TaskMatrix>,
+        level: Option<(&TaskMatrix, &TaskInverse)>,
         premultiplied: Option<&TaskMatrix>,
         target: &[f64],
         block: TaskBlock,
@@ -348,10 +357,104 @@ impl BoundedSolver {
         q: &mut F,
     ) {
         let n = self.n;
-        let cap = self.cap;
-        let mut m = 0;
         // Q·Mᵢᵀ is needed when Q is neither the identity nor a projector.
         let premultiplied = premultiplied.filter(|_| !identity && !self.projector);
+        let lent = match level {
+            Some((matrix, TaskInverse::Six(inverse))) => inverse
+                .lend()
+                .filter(|f| (0..f.kept).all(|p| matrix.is_selected(f.row_of[p])))
+                .map(|f| (matrix, f)),
+            _ => None,
+        };
+        let (kept, largest) = match lent {
+            Some((matrix, factor)) => self.lend_task(matrix, factor, premultiplied, target),
+            None => self.factor_task(level.map(|(m, _)| m), premultiplied, target, block),
+        };
+        self.kept = kept;
+        self.conditioning = 1.0;
+        for k in 0..kept {
+            let d = self.factor[k * self.cap + k];
+            self.conditioning = self.conditioning.min(d * d / largest.max(1e-300));
+        }
+        if !identity && !self.projector && premultiplied.is_none() {
+            for i in 0..kept {
+                let (rows, qm) = (&self.rows, &mut self.qm);
+                qm[i * n..(i + 1) * n].copy_from_slice(&rows[i * n..(i + 1) * n]);
+                q(&mut qm[i * n..(i + 1) * n], false);
+            }
+        }
+        if self.centred {
+            for i in 0..kept {
+                let row = &self.rows[i * n..(i + 1) * n];
+                self.centre[i] = row.iter().zip(&self.x0).map(|(a, b)| a * b).sum();
+            }
+        }
+    }
+
+    /// The task block from a lent factor: rows, targets (and `Q·Mᵢᵀ`) in its pivot order, its
+    /// factor. The Gram block of the KKT matrix is formed only if a refinement needs it
+    /// ([`BoundedSolver::task_gram`]). Returns the rows kept and the largest diagonal entry.
+    fn lend_task(
+        &mut self,
+        matrix: &TaskMatrix,
+        factor: LentFactor<'_>,
+        premultiplied: Option<&TaskMatrix>,
+        target: &[f64],
+    ) -> (usize, f64) {
+        let (n, cap) = (self.n, self.cap);
+        let mut largest = 0.0f64;
+        for p in 0..factor.kept {
+            let r = factor.row_of[p];
+            copy_row(matrix, r, &mut self.rows[p * n..(p + 1) * n]);
+            if let Some(qm) = premultiplied {
+                copy_row(qm, r, &mut self.qm[p * n..(p + 1) * n]);
+            }
+            self.target[p] = target[r];
+            let row = &self.rows[p * n..(p + 1) * n];
+            let diagonal: f64 = row.iter().map(|v| v * v).sum::<f64>() + factor.shift;
+            largest = largest.max(diagonal);
+            self.factor[p * cap..p * cap + p + 1].copy_from_slice(&factor.l[p][..=p]);
+            self.inverse_diagonal[p] = factor.inverse_diagonal[p];
+        }
+        self.task_shift = factor.shift;
+        self.task_gram_ready = false;
+        (factor.kept, largest)
+    }
+
+    /// Forms the Gram block of the KKT matrix for a lent factor (its rows plus the factor's shift),
+    /// once.
+    fn task_gram(&mut self) {
+        if self.task_gram_ready {
+            return;
+        }
+        let (n, cap) = (self.n, self.cap);
+        for i in 0..self.kept {
+            let row_i = &self.rows[i * n..(i + 1) * n];
+            for j in i..self.kept {
+                let row_j = &self.rows[j * n..(j + 1) * n];
+                let s: f64 = row_i.iter().zip(row_j).map(|(a, b)| a * b).sum();
+                self.kkt[i * cap + j] = s;
+                self.kkt[j * cap + i] = s;
+            }
+            self.kkt[i * cap + i] += self.task_shift;
+        }
+        self.task_gram_ready = true;
+    }
+
+    /// The task block factored here (no factor to borrow): the Gram matrix of the selected rows
+    /// and its Cholesky factor with diagonal pivoting. Returns the rows kept and the largest
+    /// diagonal entry.
+    fn factor_task(
+        &mut self,
+        matrix: Option<&TaskMatrix>,
+        premultiplied: Option<&TaskMatrix>,
+        target: &[f64],
+        block: TaskBlock,
+    ) -> (usize, f64) {
+        let n = self.n;
+        let cap = self.cap;
+        self.task_gram_ready = true;
+        let mut m = 0;
         if let Some(matrix) = matrix {
             for r in 0..matrix.height() {
                 if !matrix.is_selected(r) {
@@ -424,25 +527,7 @@ impl BoundedSolver {
             }
             kept = k + 1;
         }
-        self.kept = kept;
-        self.conditioning = 1.0;
-        for k in 0..kept {
-            let d = self.factor[k * cap + k];
-            self.conditioning = self.conditioning.min(d * d / largest.max(1e-300));
-        }
-        if !identity && !self.projector && premultiplied.is_none() {
-            for i in 0..kept {
-                let (rows, qm) = (&self.rows, &mut self.qm);
-                qm[i * n..(i + 1) * n].copy_from_slice(&rows[i * n..(i + 1) * n]);
-                q(&mut qm[i * n..(i + 1) * n], false);
-            }
-        }
-        if self.centred {
-            for i in 0..kept {
-                let row = &self.rows[i * n..(i + 1) * n];
-                self.centre[i] = row.iter().zip(&self.x0).map(|(a, b)| a * b).sum();
-            }
-        }
+        (kept, largest)
     }
 
     /// Swaps task rows a and b of the m in the system: their coefficients, targets, KKT rows and
@@ -497,6 +582,7 @@ impl BoundedSolver {
             self.solve(y);
             return;
         }
+        self.task_gram();
         let (size, cap) = (y.len(), self.cap);
         let mut residual = std::mem::take(&mut self.kvec);
         residual[..size].copy_from_slice(y);

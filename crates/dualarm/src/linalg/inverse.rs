@@ -188,6 +188,25 @@ pub struct RowInverse {
     report: InverseReport,
     /// Whether the factorisation succeeded (false: `J⁺ = 0`).
     valid: bool,
+    /// The shift of the diagonal that `l` factors: 0 (exact), the regularisation plus λ² (damped).
+    shift: f64,
+}
+
+/// The factor of a [`RowInverse`]'s last factorisation, lent to the bounded level solver so that
+/// it does not factor the same rows again: the kept rows in pivot order and the Cholesky factor
+/// of their Gram matrix plus `shift·I`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct LentFactor<'a> {
+    /// The kept rows (the numerical rank with the exact inverse, every selected row when damped).
+    pub kept: usize,
+    /// Pivot position p → the row of the 6×n matrix.
+    pub row_of: [usize; 6],
+    /// `l[p][q]`, q ≤ p: the lower-triangular factor in pivot order.
+    pub l: &'a [[f64; 6]; 6],
+    /// `1/l[p][p]`.
+    pub inverse_diagonal: &'a [f64; 6],
+    /// The diagonal shift the factor includes.
+    pub shift: f64,
 }
 
 type Square = [[f64; 6]; 6];
@@ -209,6 +228,7 @@ impl RowInverse {
             smallest_direction: [1.0; 6],
             report: InverseReport::default(),
             valid: false,
+            shift: 0.0,
         }
     }
 
@@ -220,6 +240,24 @@ impl RowInverse {
     /// What the last factorisation found.
     pub fn report(&self) -> InverseReport {
         self.report
+    }
+
+    /// The factor of the last factorisation, if it succeeded ([`LentFactor`]).
+    pub(crate) fn lend(&self) -> Option<LentFactor<'_>> {
+        if !self.valid {
+            return None;
+        }
+        let mut row_of = [0; 6];
+        for (p, row) in row_of.iter_mut().enumerate().take(self.k) {
+            *row = self.index[self.permutation[p]];
+        }
+        Some(LentFactor {
+            kept: self.k,
+            row_of,
+            l: &self.l,
+            inverse_diagonal: &self.inverse_diagonal,
+            shift: self.shift,
+        })
     }
 
     /// Factorises the rows `rows` of the 6×n matrix `j` (the other rows are ignored). Never
@@ -242,6 +280,7 @@ impl RowInverse {
             ..InverseReport::default()
         };
         self.valid = false;
+        self.shift = 0.0;
         if r == 0 {
             return self.report;
         }
@@ -429,6 +468,7 @@ impl RowInverse {
             let bound = self.smallest_eigenvalue_bound_n::<N>(trace, shift, 0.0);
             self.report.smallest_singular_value = bound.sqrt();
             self.report.damping = max_damping;
+            self.shift = shift;
             self.valid = true;
             return;
         }
@@ -473,6 +513,11 @@ impl RowInverse {
         }
         self.report.smallest_singular_value = sigma_min;
         self.report.damping = damping_sq.sqrt();
+        self.shift = if damping_sq > 0.0 {
+            regularisation + damping_sq
+        } else {
+            regularisation
+        };
         self.valid = true;
     }
 

@@ -333,3 +333,130 @@ fn a_single_bounded_level_is_the_bounded_least_squares_solution() {
     assert!(saturated_met >= 300, "{saturated_met} met with saturation");
     assert!(degenerate <= 10, "{degenerate} without interior");
 }
+
+/// A level of `rows` (over `n` joints) as a six-row or a dense task matrix.
+fn task_matrix(rows: &[Vec<f64>], n: usize, dense: bool) -> TaskMatrix {
+    let m = rows.len();
+    let shape = if dense {
+        LevelShape::Dense { rows: m }
+    } else {
+        LevelShape::Six
+    };
+    let mut matrix = TaskMatrix::zeros(shape, n);
+    if let TaskMatrix::Six { rows, .. } = &mut matrix {
+        *rows = Components::first(m);
+    }
+    for (r, row) in rows.iter().enumerate() {
+        for (c, value) in row.iter().enumerate() {
+            matrix.set(r, c, *value);
+        }
+    }
+    matrix
+}
+
+/// A six-row level's bounded solve borrows the factor of the level's own inverse (its kept rows in
+/// its pivot order); a dense level is factored by the bounded solver itself. Both give the same
+/// command, in both forms, with both inverses, with one or two levels, and with dependent rows
+/// (the exact inverse keeps fewer rows than it is given).
+#[test]
+fn a_lent_factor_gives_the_command_of_a_factor_of_its_own() {
+    let mut rng = Rng::new(0x1e47_fac7);
+    let mut compared = 0;
+    let mut dependent = 0;
+    for trial in 0..3000 {
+        let case = draw(&mut rng);
+        let n = case.lo.len();
+        let m = case.j.len().min(6);
+        let mut first: Vec<Vec<f64>> = case.j[..m].to_vec();
+        if m >= 2 && below(&mut rng, 3) == 0 {
+            // A dependent row: the sum of two others.
+            let sum: Vec<f64> = (0..n).map(|c| first[0][c] + first[1][c]).collect();
+            first[m - 1] = sum;
+            dependent += 1;
+        }
+        let two = below(&mut rng, 2) == 0 && n > m + 1;
+        let second: Vec<Vec<f64>> = (0..1 + below(&mut rng, 3))
+            .map(|_| (0..n).map(|_| rng.range(-1.0, 1.0)).collect())
+            .collect();
+        let form = [HierarchyForm::Paper, HierarchyForm::Exact][trial % 2];
+        let method = [InverseMethod::EXACT, InverseMethod::DAMPED][(trial / 2) % 2];
+        let desired_first: Vec<f64> = case.v[..m].to_vec();
+        let desired_second: Vec<f64> = (0..second.len()).map(|_| rng.range(-2.0, 2.0)).collect();
+        let bounds = VelocityBox {
+            lower: &case.lo,
+            upper: &case.hi,
+        };
+        let mut results = Vec::new();
+        for dense in [false, true] {
+            let a = task_matrix(&first, n, dense);
+            let b = task_matrix(&second, n, dense);
+            // A six-row level takes six desired values (the unselected ones unused).
+            let padded = |v: &[f64], height: usize| {
+                let mut out = v.to_vec();
+                out.resize(height, 0.0);
+                out
+            };
+            let (va, vb) = (
+                padded(&desired_first, a.height()),
+                padded(&desired_second, b.height()),
+            );
+            let mut levels = vec![Level {
+                jacobian: &a,
+                desired: &va,
+                joint_velocity: None,
+            }];
+            if two {
+                levels.push(Level {
+                    jacobian: &b,
+                    desired: &vb,
+                    joint_velocity: None,
+                });
+            }
+            let shapes: Vec<LevelShape> = levels
+                .iter()
+                .map(|l| match l.jacobian {
+                    TaskMatrix::Six { .. } => LevelShape::Six,
+                    TaskMatrix::Dense(d) => LevelShape::Dense { rows: d.nrows() },
+                })
+                .collect();
+            let mut hierarchy = Hierarchy::new(n, &shapes, form, method);
+            let mut out = vec![0.0; n];
+            hierarchy
+                .solve_bounded(&levels, None, &bounds, &mut out)
+                .unwrap();
+            let reports: Vec<_> = hierarchy.reports()[..levels.len()].to_vec();
+            results.push((out, reports));
+        }
+        let ((six, six_reports), (dense, dense_reports)) = (&results[0], &results[1]);
+        // The two inverses may damp differently; compare where they chose the same damping. At a
+        // vertex (no free direction left) the homotopy may stop short of the largest scale
+        // (docs/controller.md): not compared either.
+        let vertex =
+            |r: &dualarm::linalg::LevelReport| r.saturated as usize + r.inverse.rank as usize >= n;
+        if six_reports.iter().zip(dense_reports).any(|(a, b)| {
+            (a.inverse.damping - b.inverse.damping).abs() > 1e-12 || vertex(a) || vertex(b)
+        }) {
+            continue;
+        }
+        let size = six.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+        for (c, (a, b)) in six.iter().zip(dense).enumerate() {
+            assert!(
+                (a - b).abs() <= 1e-6 * size,
+                "trial {trial}, joint {c}: {a} (lent factor) against {b} (own factor)"
+            );
+        }
+        for (a, b) in six_reports.iter().zip(dense_reports) {
+            assert!(
+                (a.scale - b.scale).abs() <= 1e-6,
+                "trial {trial}: scale {} against {}",
+                a.scale,
+                b.scale
+            );
+        }
+        compared += 1;
+    }
+    assert!(
+        compared > 1000 && dependent > 500,
+        "{compared} compared, {dependent} dependent"
+    );
+}
