@@ -6,9 +6,11 @@
 //! a physics scenario is refused at `robot.model` before its table is validated.
 //! `docs/physics.md` explains the model: servo, weld, held object, internal wrench.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use nalgebra::{Matrix3, Vector3};
+use serde::de::{self, Deserializer, Visitor};
 use serde::Deserialize;
 
 use crate::scenario::schema::Gain;
@@ -17,9 +19,9 @@ use dualarm::model::dh::XyzRpy;
 use dualarm::model::{load_model, ChainSelection, SerialChain};
 use dualarm::spatial::Pose;
 
-/// `[robot]` with `model = "mujoco"`, as written.
-#[derive(Clone, Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
+/// `[robot]` with `model = "mujoco"`, as written: its own keys, then one table per arm,
+/// `[robot.NAME]` (any key not of the physics model's own names an arm).
+#[derive(Clone, Debug, Default)]
 pub struct PhysicsFile {
     /// Seed of the measurement noise.
     pub seed: Option<u64>,
@@ -27,17 +29,104 @@ pub struct PhysicsFile {
     pub physics_period_s: Option<f64>,
     /// Standard gravity (m/s², along −z of the world); default 9.81.
     pub gravity_m_s2: Option<f64>,
-    /// Arm A's joints and low-level controller.
-    pub a: Option<ArmPhysicsFile>,
-    /// Arm B's.
-    pub b: Option<ArmPhysicsFile>,
     /// The held object.
     pub object: Option<ObjectFile>,
-    /// The two grasps.
+    /// The grasps.
     pub weld: Option<WeldFile>,
+    /// Per arm, by name: its joints and low-level controller.
+    pub arms: BTreeMap<String, ArmPhysicsFile>,
 }
 
-/// `[robot.a]`, `[robot.b]` of the physics model.
+impl PhysicsFile {
+    /// The keys of `[robot]` that are the physics model's own, not arms' names.
+    pub const OWN_KEYS: [&'static str; 6] = [
+        "model",
+        "seed",
+        "physics_period_s",
+        "gravity_m_s2",
+        "object",
+        "weld",
+    ];
+}
+
+impl<'de> Deserialize<'de> for PhysicsFile {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<PhysicsFile, D::Error> {
+        struct PhysicsVisitor;
+        impl<'de> Visitor<'de> for PhysicsVisitor {
+            type Value = PhysicsFile;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str(
+                    "`seed`, `physics_period_s`, `gravity_m_s2`, `[robot.object]`, \
+                     `[robot.weld]` and one table per arm ([robot.NAME])",
+                )
+            }
+            fn visit_map<A: de::MapAccess<'de>>(self, mut map: A) -> Result<PhysicsFile, A::Error> {
+                fn once<'de, A: de::MapAccess<'de>, T: Deserialize<'de>>(
+                    slot: &mut Option<T>,
+                    key: &'static str,
+                    map: &mut A,
+                ) -> Result<(), A::Error> {
+                    if slot.is_some() {
+                        return Err(de::Error::duplicate_field(key));
+                    }
+                    *slot = Some(map.next_value()?);
+                    Ok(())
+                }
+                let mut out = PhysicsFile::default();
+                while let Some(key) = map.next_key::<String>()? {
+                    match key.as_str() {
+                        "seed" => once(&mut out.seed, "seed", &mut map)?,
+                        "physics_period_s" => {
+                            once(&mut out.physics_period_s, "physics_period_s", &mut map)?
+                        }
+                        "gravity_m_s2" => once(&mut out.gravity_m_s2, "gravity_m_s2", &mut map)?,
+                        "object" => once(&mut out.object, "object", &mut map)?,
+                        "weld" => once(&mut out.weld, "weld", &mut map)?,
+                        _ => {
+                            let arm = map.next_value_seed(ArmTable(&key))?;
+                            if out.arms.insert(key.clone(), arm).is_some() {
+                                return Err(de::Error::custom(format!("duplicate arm `{key}`")));
+                            }
+                        }
+                    }
+                }
+                Ok(out)
+            }
+        }
+        deserializer.deserialize_map(PhysicsVisitor)
+    }
+}
+
+/// The value of a key of `[robot]` that is not the model's own: an arm's table, or else an error
+/// that names the key and the model's own keys (a misspelled `physics_period_s` is not an arm).
+struct ArmTable<'a>(&'a str);
+
+impl<'de> de::DeserializeSeed<'de> for ArmTable<'_> {
+    type Value = ArmPhysicsFile;
+    fn deserialize<D: Deserializer<'de>>(
+        self,
+        deserializer: D,
+    ) -> Result<ArmPhysicsFile, D::Error> {
+        deserializer.deserialize_any(self)
+    }
+}
+
+impl<'de> Visitor<'de> for ArmTable<'_> {
+    type Value = ArmPhysicsFile;
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        write!(
+            f,
+            "an arm's table [robot.{}]: `{}` is not one of the physics model's own keys (seed, \
+             physics_period_s, gravity_m_s2, object, weld)",
+            self.0, self.0
+        )
+    }
+    fn visit_map<A: de::MapAccess<'de>>(self, map: A) -> Result<ArmPhysicsFile, A::Error> {
+        ArmPhysicsFile::deserialize(de::value::MapAccessDeserializer::new(map))
+    }
+}
+
+/// `[robot.NAME]` of the physics model: one arm.
 #[derive(Clone, Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ArmPhysicsFile {
@@ -78,8 +167,9 @@ pub struct WeldFile {
     pub damping_ratio: Option<f64>,
 }
 
-/// The physics robot response, validated: both arms and the held object as rigid bodies in
-/// MuJoCo, each joint driven by a servo, the object welded to both tools (`docs/physics.md`).
+/// The physics robot response, validated: every arm (two or more) and the held object as rigid
+/// bodies in MuJoCo, each joint driven by a servo, the object welded to every tool
+/// (`docs/physics.md`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct PhysicsResponse {
     /// Seed of the measurement noise.
@@ -88,10 +178,8 @@ pub struct PhysicsResponse {
     pub physics_period_s: f64,
     /// Standard gravity (m/s²), along −z of the world frame.
     pub gravity_m_s2: f64,
-    /// Arm A.
-    pub a: ArmPhysics,
-    /// Arm B.
-    pub b: ArmPhysics,
+    /// Per arm, in the rig's order (`[robot.NAME]`).
+    pub arms: Vec<ArmPhysics>,
     /// The held object.
     pub object: HeldObject,
     /// The grasps.
@@ -113,11 +201,13 @@ pub struct ArmPhysics {
     pub max_joint_velocity: Vec<f64>,
     /// Standard deviation of the measured joint positions' noise (rad).
     pub noise_std: f64,
-    /// Whether the servo adds the torques that hold half of the object's weight.
+    /// Whether the servo adds the torques that hold its share of the object's weight (`1/N` of it
+    /// with N arms).
     pub payload_compensation: bool,
 }
 
-/// The held object: a uniform bar between the two grasp points.
+/// The held object: with two arms a uniform bar between the two grasp points; with N > 2, N equal
+/// bars from the grasps' centroid to each grasp (`docs/physics.md`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct HeldObject {
     /// Mass (kg).

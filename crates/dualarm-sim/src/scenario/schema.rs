@@ -397,7 +397,7 @@ pub enum RobotFile {
     /// Low-level controllers with lag, delay, saturation and noisy joint sensors.
     Hardware(HardwareFile),
     /// Rigid-body physics (MuJoCo, cargo feature `mujoco`): servoed joints, the held object welded
-    /// to both tools.
+    /// to every arm's tool.
     Mujoco(Box<crate::scenario::physics::PhysicsFile>),
 }
 

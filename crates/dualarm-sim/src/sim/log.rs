@@ -19,7 +19,10 @@
 //! * `critical`: 1 when some limited joint is past its threshold, else 0;
 //! * physics runs only (`[robot] model = "mujoco"`), [`INTERNAL_COLUMNS`]: the internal wrench on
 //!   the held object at the step ([`crate::sim::wrench`]): `int_force_n`, `int_axial_n` (> 0
-//!   stretch), `int_shear_n`, `int_torque_nm`, `int_twist_nm`, `int_bending_nm`.
+//!   stretch), `int_shear_n`, `int_torque_nm`, `int_twist_nm`, `int_bending_nm` (the largest over
+//!   the grasps); with more than two arms, then each arm's grasp's own six, `int_force_<arm>_n`,
+//!   `int_axial_<arm>_n`, `int_shear_<arm>_n`, `int_torque_<arm>_nm`, `int_twist_<arm>_nm`,
+//!   `int_bending_<arm>_nm` (two grasps have the same six).
 //!
 //! Numbers are written in the shortest form that reads back to the same `f64`. A row is built in a
 //! reused buffer and written with one call: no allocation per row once the buffer has grown.
@@ -27,6 +30,7 @@
 use std::io::{self, Write};
 
 use crate::scenario::{ExtraTaskKind, Scenario};
+use crate::sim::wrench::InternalWrench;
 use crate::sim::Simulation;
 
 /// The columns after the per-joint ones for the paper's two arms (master `a`, held `b`), in order
@@ -139,15 +143,22 @@ impl<W: Write> CsvLog<W> {
         self.row.push(if record.critical { b'1' } else { b'0' });
         if let Some(w) = &record.internal {
             self.row.push(b',');
-            for v in [
-                w.force_n,
-                w.axial_n,
-                w.shear_n,
-                w.torque_nm,
-                w.twist_nm,
-                w.bending_nm,
-            ] {
-                self.push(v);
+            let per_arm: &[InternalWrench] = if record.internal_grasps.len() > 2 {
+                &record.internal_grasps
+            } else {
+                &[]
+            };
+            for w in std::iter::once(w).chain(per_arm) {
+                for v in [
+                    w.force_n,
+                    w.axial_n,
+                    w.shear_n,
+                    w.torque_nm,
+                    w.twist_nm,
+                    w.bending_nm,
+                ] {
+                    self.push(v);
+                }
             }
             // `push` ends each number with a comma: drop the last.
             self.row.pop();
@@ -213,6 +224,15 @@ pub fn header(scenario: &Scenario) -> String {
     cols.push("critical".into());
     if let crate::scenario::RobotResponse::Mujoco(_) = scenario.response {
         cols.extend(INTERNAL_COLUMNS.iter().map(|c| c.to_string()));
+        if rig.arm_count() > 2 {
+            for name in names {
+                // `int_force_n` → `int_force_<arm>_n`.
+                cols.extend(INTERNAL_COLUMNS.iter().map(|c| match c.rsplit_once('_') {
+                    Some((head, unit)) => format!("{head}_{name}_{unit}"),
+                    None => format!("{c}_{name}"),
+                }));
+            }
+        }
     }
     let mut line = cols.join(",");
     line.push('\n');

@@ -129,14 +129,30 @@ pub struct Summary {
 
 /// The summary keys of a physics run: the internal wrench on the held object over every physics
 /// step ([`crate::sim::wrench`]) and MuJoCo's warning count.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct PhysicsSummary {
     /// `max_internal_force_n`, `rms_internal_force_n`, `max_internal_torque_nm`,
-    /// `rms_internal_torque_nm`.
+    /// `rms_internal_torque_nm`: the object's internal wrench (the largest over the grasps at each
+    /// physics step, [`crate::sim::wrench::InternalWrenches::object`]).
     #[serde(flatten)]
     pub internal_wrench: InternalWrenchSummary,
     /// MuJoCo's warnings (instabilities, bad accelerations) over the run: 0 in a sound run.
     pub physics_warnings: usize,
+    /// With more than two arms, per arm (rig order) the same four figures of its own grasp
+    /// (`internal_wrench_arms`; absent with two arms, whose grasps have the same figures).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub internal_wrench_arms: Vec<ArmInternalWrench>,
+}
+
+/// One arm's grasp: its internal wrench's maxima and RMS over every physics step.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ArmInternalWrench {
+    /// The arm's name.
+    pub arm: String,
+    /// `max_internal_force_n`, `rms_internal_force_n`, `max_internal_torque_nm`,
+    /// `rms_internal_torque_nm` of its grasp.
+    #[serde(flatten)]
+    pub internal_wrench: InternalWrenchSummary,
 }
 
 /// How well the commands met one priority level, over the steps whose command was computed
@@ -229,11 +245,21 @@ impl Summary {
             Metric::FailedSteps => self.failed_steps as f64,
             Metric::MinRelativeSingularValue => self.min_relative_singular_value,
             Metric::MaxDamping => self.max_damping,
-            Metric::MaxInternalForce => self.physics?.internal_wrench.max_internal_force_n,
-            Metric::RmsInternalForce => self.physics?.internal_wrench.rms_internal_force_n,
-            Metric::MaxInternalTorque => self.physics?.internal_wrench.max_internal_torque_nm,
-            Metric::RmsInternalTorque => self.physics?.internal_wrench.rms_internal_torque_nm,
-            Metric::PhysicsWarnings => self.physics?.physics_warnings as f64,
+            Metric::MaxInternalForce => self.physics.as_ref()?.internal_wrench.max_internal_force_n,
+            Metric::RmsInternalForce => self.physics.as_ref()?.internal_wrench.rms_internal_force_n,
+            Metric::MaxInternalTorque => {
+                self.physics
+                    .as_ref()?
+                    .internal_wrench
+                    .max_internal_torque_nm
+            }
+            Metric::RmsInternalTorque => {
+                self.physics
+                    .as_ref()?
+                    .internal_wrench
+                    .rms_internal_torque_nm
+            }
+            Metric::PhysicsWarnings => self.physics.as_ref()?.physics_warnings as f64,
             Metric::JointMargin { arm, joint } => self.joint_limit(arm, *joint)?.min_margin_rad,
             Metric::Relative { arm, orientation } => {
                 let r = self.relative_tasks.iter().find(|r| &r.arm == arm)?;
@@ -772,6 +798,7 @@ mod tests {
                     rms_internal_torque_nm: 33.5,
                 },
                 physics_warnings: 34,
+                internal_wrench_arms: Vec::new(),
             }),
         }
     }

@@ -87,12 +87,24 @@ impl Robots {
         }
     }
 
-    /// The internal wrench's maxima and RMS so far, and MuJoCo's warning count (physics only).
-    pub(crate) fn internal_stats(&self) -> Option<(&InternalWrenchStats, usize)> {
+    /// Each grasp's internal wrench at the last physics step, in the rig's order (physics only).
+    pub(crate) fn internal_grasps(&self) -> Option<&[InternalWrench]> {
         match self {
             Robots::Kinematic(_) => None,
             #[cfg(feature = "mujoco")]
-            Robots::Physics(p) => Some((p.internal_stats(), p.warnings())),
+            Robots::Physics(p) => Some(p.internal_wrenches().grasps()),
+        }
+    }
+
+    /// The object's internal wrench's maxima and RMS so far, each grasp's, and MuJoCo's warning
+    /// count (physics only).
+    pub(crate) fn internal_stats(
+        &self,
+    ) -> Option<(&InternalWrenchStats, &[InternalWrenchStats], usize)> {
+        match self {
+            Robots::Kinematic(_) => None,
+            #[cfg(feature = "mujoco")]
+            Robots::Physics(p) => Some((p.internal_stats(), p.grasp_stats(), p.warnings())),
         }
     }
 }

@@ -9,7 +9,7 @@ use crate::scenario::ranges::DIVERGENCE_BOUND;
 use crate::scenario::{Coordination, ExtraTaskKind, LimitedJoint, Scenario, Trajectory};
 use crate::sim::independent::{held_task_name, independent_stack};
 use crate::sim::log::CsvLog;
-use crate::sim::metrics::{Accumulator, PhysicsSummary, StepErrors, Summary};
+use crate::sim::metrics::{Accumulator, ArmInternalWrench, PhysicsSummary, StepErrors, Summary};
 use crate::sim::robots::Robots;
 use crate::sim::wrench::InternalWrench;
 use crate::sim::SimError;
@@ -46,6 +46,9 @@ pub struct StepRecord {
     pub status: StepStatus,
     /// The internal wrench on the held object at this step (physics runs only).
     pub internal: Option<InternalWrench>,
+    /// Per arm (rig order), its grasp's internal wrench at this step (physics runs only; empty
+    /// otherwise).
+    pub internal_grasps: Vec<InternalWrench>,
 }
 
 /// The first step whose controller outcome was not `Ok` (its command was zero).
@@ -211,6 +214,12 @@ impl Simulation {
                 actual_positions: vec![Vector3::zeros(); arms],
                 relative_errors: vec![[0.0; 2]; arms],
                 task_errors: vec![[0.0; 3]; scenario.tasks.len()],
+                internal_grasps: match scenario.response {
+                    crate::scenario::RobotResponse::Mujoco(_) => {
+                        vec![InternalWrench::default(); arms]
+                    }
+                    _ => Vec::new(),
+                },
                 ..StepRecord::default()
             },
             metrics: Accumulator::new(scenario),
@@ -336,6 +345,9 @@ impl Simulation {
         record.reference_step = self.metrics.reference_steps_at(k);
         record.status = status;
         record.internal = self.plant.internal_wrench().copied();
+        if let Some(grasps) = self.plant.internal_grasps() {
+            record.internal_grasps.copy_from_slice(grasps);
+        }
         record.critical = false;
         if let Some(d) = divergence_at(&self.rig, k, t, &self.q, &self.command, &record.errors) {
             self.diverged = Some(d);
@@ -414,9 +426,23 @@ impl Simulation {
         summary.physics = self
             .plant
             .internal_stats()
-            .map(|(stats, warnings)| PhysicsSummary {
+            .map(|(stats, grasps, warnings)| PhysicsSummary {
                 internal_wrench: stats.summary(),
                 physics_warnings: warnings,
+                // With more than two arms, each grasp's figures too (two grasps have the same).
+                internal_wrench_arms: if grasps.len() > 2 {
+                    self.rig
+                        .names()
+                        .iter()
+                        .zip(grasps)
+                        .map(|(arm, s)| ArmInternalWrench {
+                            arm: arm.clone(),
+                            internal_wrench: s.summary(),
+                        })
+                        .collect()
+                } else {
+                    Vec::new()
+                },
             });
         summary
     }

@@ -1,11 +1,11 @@
-//! The internal wrench of an object held by two grasps: the part of the two grasp wrenches that
-//! does not accelerate the object (it squeezes or stretches, shears, twists and bends it).
+//! The internal wrench of an object held by N ≥ 2 grasps: the part of the grasp wrenches that does
+//! not accelerate the object (it squeezes or stretches, shears, twists and bends it).
 //!
-//! Grasp i (A or B) applies to the object at its grasp point `p_i` the force `f_i` and the moment
-//! `n_i` about `p_i` (world frame); `w = [f_A; n_A; f_B; n_B]`. The grasp matrix `G` (6×12) sums
-//! them into the net wrench about any reference point `c`:
+//! Grasp i applies to the object at its grasp point `p_i` the force `f_i` and the moment `n_i`
+//! about `p_i` (world frame); `w = [f_1; n_1; …; f_N; n_N]` (6N). The grasp matrix
+//! `G = [G_1 … G_N]` (6 × 6N) sums them into the net wrench about a reference point `c`:
 //!
-//! `G·w = [f_A + f_B; n_A + n_B + (p_A − c) × f_A + (p_B − c) × f_B]`,
+//! `G·w = Σ_i G_i·w_i = [Σ f_i; Σ n_i + (p_i − c) × f_i]`,  `G_i = [I 0; S(p_i − c) I]`,
 //!
 //! which, with gravity, accelerates the object. The load share is the minimum-norm
 //! (Moore-Penrose) distribution of the net wrench over the grasps, `G⁺·G·w`, and the internal
@@ -15,19 +15,36 @@
 //!
 //! (Walker, Freeman and Marcus 1991; Erhart and Hirche 2015). It sums to no net wrench, does not
 //! depend on the reference point `c` (changing `c` multiplies `G` by an invertible matrix on the
-//! left), and is zero for a weight carried half by each grasp as forces (a simply supported bar).
-//! Forces are in N, moments in N·m: the norm takes 1 m as its length scale.
+//! left), and is zero for a weight carried in equal shares by the grasps as forces (a bar held at
+//! both ends, a tray at three corners, the weight at the grasps' centroid). Forces are in N,
+//! moments in N·m: the norm takes 1 m as its length scale. The 6N × 6N projector is never formed:
+//! `GGᵀ = Σ_i G_i·G_iᵀ` is 6 × 6 (one Cholesky solve `y = (GGᵀ)⁻¹·G·w`), and grasp i's share is
+//! `G_iᵀ·y`.
 //!
-//! In the null space `f_I,B = −f_I,A`; with the grasp line `u = (p_B − p_A)/‖p_B − p_A‖`,
-//! `f_I = f_I,B` and `m_I = ½(n_I,B − n_I,A)`:
+//! **Per grasp.** With `c` the centroid of the grasp points, `r_i = p_i − c` and the grasp's
+//! direction `u_i = r_i/‖r_i‖` (outwards from the centroid; zero for a grasp at the centroid),
+//! grasp i's internal force is `f_I,i` and its internal moment is taken about the centroid,
+//! `m_I,i = n_I,i + r_i × f_I,i` (these sum to zero over the grasps):
 //!
-//! * axial force `f_I·u`: > 0 the grasps stretch the object, < 0 they squeeze it;
-//! * shear force `‖f_I − (f_I·u)·u‖`;
-//! * twist `m_I·u` (torsion about the grasp line) and bending `‖m_I − (m_I·u)·u‖`.
+//! * axial force `f_I,i·u_i`: > 0 the grasp pulls the object outwards (stretch), < 0 it pushes it
+//!   inwards (squeeze);
+//! * shear force `‖f_I,i − (f_I,i·u_i)·u_i‖`;
+//! * twist `m_I,i·u_i` (torsion about the grasp's direction) and bending
+//!   `‖m_I,i − (m_I,i·u_i)·u_i‖`.
+//!
+//! With two grasps A and B, `c` is their midpoint, `u_B = −u_A = u` is the grasp line from A to B,
+//! `f_I,B = −f_I,A` and `m_I,B = −m_I,A = ½(n_I,B − n_I,A)`: both grasps give the same six numbers,
+//! the two-grasp decomposition (internal force `f_I = f_I,B`, moment `m_I = ½(n_I,B − n_I,A)`, the
+//! grasp line `u`).
+//!
+//! **The object.** One set of six numbers for the object, [`InternalWrenches::object`]: the largest
+//! magnitude over the grasps of each (`force_n`, `shear_n`, `torque_nm`, `bending_nm`), and the
+//! signed value of largest magnitude of `axial_n` and `twist_nm`. With two grasps it is the
+//! two-grasp decomposition above.
 
-use nalgebra::{SMatrix, SVector, Vector3};
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
-/// The internal wrench of one instant (N, N·m).
+/// The internal wrench of one grasp, or of the object (N, N·m): see the module docs.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct InternalWrench {
     /// `‖f_I‖` (N).
@@ -36,9 +53,9 @@ pub struct InternalWrench {
     pub axial_n: f64,
     /// `‖f_I − (f_I·u)·u‖` (N).
     pub shear_n: f64,
-    /// `‖m_I‖` (N·m).
+    /// `‖m_I‖` (N·m), about the grasps' centroid.
     pub torque_nm: f64,
-    /// `m_I·u` (N·m), torsion about the grasp line.
+    /// `m_I·u` (N·m), torsion about the grasp's direction.
     pub twist_nm: f64,
     /// `‖m_I − (m_I·u)·u‖` (N·m).
     pub bending_nm: f64,
@@ -55,64 +72,150 @@ pub struct GraspWrench {
     pub moment: Vector3<f64>,
 }
 
-impl InternalWrench {
-    /// The internal wrench of the grasp wrenches `a` and `b` (see the module docs). Never
-    /// allocates; coincident grasp points give the decomposition about their common point.
-    pub fn from_grasps(a: &GraspWrench, b: &GraspWrench) -> InternalWrench {
-        let w_i = internal_part(a, b);
-        let (f_a, n_a) = (w_i.fixed_rows::<3>(0), w_i.fixed_rows::<3>(3));
-        let (f_b, n_b) = (w_i.fixed_rows::<3>(6), w_i.fixed_rows::<3>(9));
-        debug_assert!(
-            (f_a + f_b).norm() <= 1e-9 * (1.0 + f_b.norm()),
-            "internal forces cancel"
-        );
-        let f: Vector3<f64> = f_b.into_owned();
-        let m: Vector3<f64> = 0.5 * (n_b - n_a);
-        let line = b.point - a.point;
-        let norm = line.norm();
-        let u = if norm > 0.0 {
-            line / norm
-        } else {
-            Vector3::zeros()
-        };
-        let axial = f.dot(&u);
-        let twist = m.dot(&u);
-        InternalWrench {
-            force_n: f.norm(),
-            axial_n: axial,
-            shear_n: (f - axial * u).norm(),
-            torque_nm: m.norm(),
-            twist_nm: twist,
-            bending_nm: (m - twist * u).norm(),
+/// The internal wrench of N grasps, computed in place: sized once for N, never allocates after.
+#[derive(Clone, Debug, PartialEq)]
+pub struct InternalWrenches {
+    /// `w_I` per grasp: force and moment about the grasp point (world frame).
+    internal: Vec<GraspWrench>,
+    /// The six numbers per grasp.
+    grasps: Vec<InternalWrench>,
+    /// The object's six numbers.
+    object: InternalWrench,
+}
+
+impl InternalWrenches {
+    /// Zero internal wrench for `n` grasps.
+    pub fn new(n: usize) -> InternalWrenches {
+        InternalWrenches {
+            internal: vec![GraspWrench::default(); n],
+            grasps: vec![InternalWrench::default(); n],
+            object: InternalWrench::default(),
         }
+    }
+
+    /// The number of grasps.
+    pub fn len(&self) -> usize {
+        self.grasps.len()
+    }
+
+    /// Whether there is no grasp.
+    pub fn is_empty(&self) -> bool {
+        self.grasps.is_empty()
+    }
+
+    /// Recomputes everything for the grasp wrenches `w` (one per grasp, in the order of
+    /// [`InternalWrenches::new`]'s grasps; `w.len()` must be that number). Never allocates.
+    pub fn update(&mut self, w: &[GraspWrench]) {
+        debug_assert_eq!(w.len(), self.internal.len());
+        let c = centroid(w);
+        project(w, &c, &mut self.internal);
+        let mut object = InternalWrench::default();
+        for (k, (wi, out)) in self.internal.iter().zip(self.grasps.iter_mut()).enumerate() {
+            let r = wi.point - c;
+            let norm = r.norm();
+            let u = if norm > 0.0 {
+                r / norm
+            } else {
+                Vector3::zeros()
+            };
+            let f = wi.force;
+            let m = wi.moment + r.cross(&f);
+            let axial = f.dot(&u);
+            let twist = m.dot(&u);
+            *out = InternalWrench {
+                force_n: f.norm(),
+                axial_n: axial,
+                shear_n: (f - axial * u).norm(),
+                torque_nm: m.norm(),
+                twist_nm: twist,
+                bending_nm: (m - twist * u).norm(),
+            };
+            if k == 0 {
+                object = *out;
+            } else {
+                object.force_n = object.force_n.max(out.force_n);
+                object.shear_n = object.shear_n.max(out.shear_n);
+                object.torque_nm = object.torque_nm.max(out.torque_nm);
+                object.bending_nm = object.bending_nm.max(out.bending_nm);
+                if out.axial_n.abs() > object.axial_n.abs() {
+                    object.axial_n = out.axial_n;
+                }
+                if out.twist_nm.abs() > object.twist_nm.abs() {
+                    object.twist_nm = out.twist_nm;
+                }
+            }
+        }
+        self.object = object;
+    }
+
+    /// The six numbers of each grasp (module docs), in the grasps' order.
+    pub fn grasps(&self) -> &[InternalWrench] {
+        &self.grasps
+    }
+
+    /// The object's six numbers: the largest over the grasps (module docs).
+    pub fn object(&self) -> &InternalWrench {
+        &self.object
+    }
+
+    /// `w_I` per grasp: the internal force and moment about the grasp point (world frame).
+    pub fn internal_part(&self) -> &[GraspWrench] {
+        &self.internal
     }
 }
 
-/// `(I − G⁺G)·w`, with `G` about the midpoint of the grasp points.
-fn internal_part(a: &GraspWrench, b: &GraspWrench) -> SVector<f64, 12> {
-    let c = 0.5 * (a.point + b.point);
-    let mut g = SMatrix::<f64, 6, 12>::zeros();
-    for (k, p) in [a.point, b.point].iter().enumerate() {
-        let r = p - c;
-        let col = 6 * k;
-        g.fixed_view_mut::<3, 3>(0, col).fill_with_identity();
-        g.fixed_view_mut::<3, 3>(3, col + 3).fill_with_identity();
-        g.fixed_view_mut::<3, 3>(3, col)
-            .copy_from(&dualarm::spatial::skew(&r));
+/// The centroid of the grasp points (the origin for none).
+fn centroid(w: &[GraspWrench]) -> Vector3<f64> {
+    let mut sum = Vector3::zeros();
+    for g in w {
+        sum += g.point;
     }
-    let mut w = SVector::<f64, 12>::zeros();
-    w.fixed_rows_mut::<3>(0).copy_from(&a.force);
-    w.fixed_rows_mut::<3>(3).copy_from(&a.moment);
-    w.fixed_rows_mut::<3>(6).copy_from(&b.force);
-    w.fixed_rows_mut::<3>(9).copy_from(&b.moment);
-    let ggt = g * g.transpose();
-    // G G^T = [[2I, S(r_a)^T + S(r_b)^T], [.., 2I + ...]] is positive definite (G has full row rank).
-    let net = g * w;
-    let share = match ggt.cholesky() {
-        Some(ch) => g.transpose() * ch.solve(&net),
-        None => SVector::<f64, 12>::zeros(),
+    if w.is_empty() {
+        sum
+    } else {
+        sum / w.len() as f64
+    }
+}
+
+/// `out = (I − G⁺G)·w` with `G` about `c`: grasp i's share of the net wrench is `G_iᵀ·y`,
+/// `y = (GGᵀ)⁻¹·G·w`, `G_i·G_iᵀ = [I S_iᵀ; S_i S_i·S_iᵀ + I]`, `G_iᵀ·y = [y_f − r_i × y_n; y_n]`.
+fn project(w: &[GraspWrench], c: &Vector3<f64>, out: &mut [GraspWrench]) {
+    let mut ggt = SMatrix::<f64, 6, 6>::zeros();
+    let mut net = SVector::<f64, 6>::zeros();
+    let (mut net_f, mut net_n) = (Vector3::zeros(), Vector3::zeros());
+    for g in w {
+        let r = g.point - c;
+        let s = dualarm::spatial::skew(&r);
+        let mut block = SMatrix::<f64, 6, 6>::identity();
+        block.fixed_view_mut::<3, 3>(0, 3).copy_from(&s.transpose());
+        block.fixed_view_mut::<3, 3>(3, 0).copy_from(&s);
+        let ss: Matrix3<f64> = s * s.transpose();
+        block
+            .fixed_view_mut::<3, 3>(3, 3)
+            .copy_from(&(Matrix3::identity() + ss));
+        ggt += block;
+        net_f += g.force;
+        net_n += g.moment + r.cross(&g.force);
+    }
+    net.fixed_rows_mut::<3>(0).copy_from(&net_f);
+    net.fixed_rows_mut::<3>(3).copy_from(&net_n);
+    // GGᵀ is positive definite: every G_i is invertible, so G has full row rank.
+    let y = match ggt.cholesky() {
+        Some(ch) => ch.solve(&net),
+        None => SVector::<f64, 6>::zeros(),
     };
-    w - share
+    let (y_f, y_n): (Vector3<f64>, Vector3<f64>) = (
+        y.fixed_rows::<3>(0).into_owned(),
+        y.fixed_rows::<3>(3).into_owned(),
+    );
+    for (g, o) in w.iter().zip(out.iter_mut()) {
+        let r = g.point - c;
+        *o = GraspWrench {
+            point: g.point,
+            force: g.force - (y_f - r.cross(&y_n)),
+            moment: g.moment - y_n,
+        };
+    }
 }
 
 /// Running maxima and RMS values of the internal force and torque magnitudes over a run.
@@ -176,23 +279,109 @@ mod tests {
         }
     }
 
-    fn near(a: &InternalWrench, b: &InternalWrench) -> bool {
+    fn fields(w: &InternalWrench) -> [f64; 6] {
         [
-            (a.force_n, b.force_n),
-            (a.axial_n, b.axial_n),
-            (a.shear_n, b.shear_n),
-            (a.torque_nm, b.torque_nm),
-            (a.twist_nm, b.twist_nm),
-            (a.bending_nm, b.bending_nm),
+            w.force_n,
+            w.axial_n,
+            w.shear_n,
+            w.torque_nm,
+            w.twist_nm,
+            w.bending_nm,
         ]
-        .iter()
-        .all(|(x, y)| (x - y).abs() < 1e-12)
+    }
+
+    fn near(a: &InternalWrench, b: &InternalWrench) -> bool {
+        fields(a)
+            .iter()
+            .zip(fields(b))
+            .all(|(x, y)| (x - y).abs() < 1e-12)
+    }
+
+    fn internal(w: &[GraspWrench]) -> InternalWrenches {
+        let mut out = InternalWrenches::new(w.len());
+        out.update(w);
+        out
+    }
+
+    /// The object's internal wrench of two grasps.
+    fn two(a: &GraspWrench, b: &GraspWrench) -> InternalWrench {
+        *internal(&[*a, *b]).object()
+    }
+
+    /// The two-grasp decomposition as it was computed before N grasps (the 6×12 grasp matrix
+    /// formed about the midpoint, `f_I = f_I,B`, `m_I = ½(n_I,B − n_I,A)`), kept as the reference
+    /// the N-grasp code must reproduce.
+    fn two_grasp_reference(a: &GraspWrench, b: &GraspWrench) -> InternalWrench {
+        let c = 0.5 * (a.point + b.point);
+        let mut g = SMatrix::<f64, 6, 12>::zeros();
+        for (k, p) in [a.point, b.point].iter().enumerate() {
+            let col = 6 * k;
+            g.fixed_view_mut::<3, 3>(0, col).fill_with_identity();
+            g.fixed_view_mut::<3, 3>(3, col + 3).fill_with_identity();
+            g.fixed_view_mut::<3, 3>(3, col)
+                .copy_from(&dualarm::spatial::skew(&(p - c)));
+        }
+        let mut w = SVector::<f64, 12>::zeros();
+        w.fixed_rows_mut::<3>(0).copy_from(&a.force);
+        w.fixed_rows_mut::<3>(3).copy_from(&a.moment);
+        w.fixed_rows_mut::<3>(6).copy_from(&b.force);
+        w.fixed_rows_mut::<3>(9).copy_from(&b.moment);
+        let ch = (g * g.transpose()).cholesky().unwrap();
+        let w_i = w - g.transpose() * ch.solve(&(g * w));
+        let (n_a, f_b, n_b) = (
+            w_i.fixed_rows::<3>(3).into_owned(),
+            w_i.fixed_rows::<3>(6).into_owned(),
+            w_i.fixed_rows::<3>(9).into_owned(),
+        );
+        let m: Vector3<f64> = 0.5 * (n_b - n_a);
+        let line = b.point - a.point;
+        let u = line / line.norm();
+        let (axial, twist) = (f_b.dot(&u), m.dot(&u));
+        InternalWrench {
+            force_n: f_b.norm(),
+            axial_n: axial,
+            shear_n: (f_b - axial * u).norm(),
+            torque_nm: m.norm(),
+            twist_nm: twist,
+            bending_nm: (m - twist * u).norm(),
+        }
+    }
+
+    /// A small deterministic generator (SplitMix64) in [−1, 1).
+    struct Draw(u64);
+
+    impl Draw {
+        fn next(&mut self) -> f64 {
+            self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+            let mut z = self.0;
+            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+            2.0 * (((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64) - 1.0
+        }
+
+        fn vector(&mut self, scale: f64) -> Vector3<f64> {
+            scale * v(self.next(), self.next(), self.next())
+        }
+
+        fn grasps(&mut self, n: usize) -> Vec<GraspWrench> {
+            (0..n)
+                .map(|_| grasp(self.vector(0.8), self.vector(5.0), self.vector(0.5)))
+                .collect()
+        }
+    }
+
+    /// `Σ f_i` and `Σ n_i + (p_i − c) × f_i`.
+    fn net(w: &[GraspWrench], c: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+        w.iter()
+            .fold((Vector3::zeros(), Vector3::zeros()), |(f, n), g| {
+                (f + g.force, n + g.moment + (g.point - c).cross(&g.force))
+            })
     }
 
     #[test]
     fn a_weight_carried_half_by_each_grasp_is_not_internal() {
         let up = v(0.0, 0.0, 2.45);
-        let w = InternalWrench::from_grasps(
+        let w = two(
             &grasp(v(0.3, -0.25, 0.4), up, Vector3::zeros()),
             &grasp(v(0.3, 0.25, 0.4), up, Vector3::zeros()),
         );
@@ -200,9 +389,23 @@ mod tests {
     }
 
     #[test]
+    fn a_weight_shared_by_three_grasps_is_not_internal() {
+        // A tray at three corners, its weight (4.9 N) at their centroid, a third at each.
+        let up = v(0.0, 0.0, 4.9 / 3.0);
+        let w = internal(&[
+            grasp(v(0.4, 0.0, 0.6), up, Vector3::zeros()),
+            grasp(v(0.7, 0.0, 0.6), up, Vector3::zeros()),
+            grasp(v(0.55, 0.15, 0.6), up, Vector3::zeros()),
+        ]);
+        for g in w.grasps().iter().chain([w.object()]) {
+            assert!(near(g, &InternalWrench::default()), "{g:?}");
+        }
+    }
+
+    #[test]
     fn a_squeeze_along_the_grasp_line_is_negative_axial_force() {
         // A pushes towards B (+y), B towards A (−y): 3 N of squeeze, nothing else.
-        let w = InternalWrench::from_grasps(
+        let w = two(
             &grasp(v(0.0, 0.0, 0.0), v(0.0, 3.0, 0.0), Vector3::zeros()),
             &grasp(v(0.0, 2.0, 0.0), v(0.0, -3.0, 0.0), Vector3::zeros()),
         );
@@ -215,8 +418,40 @@ mod tests {
     }
 
     #[test]
+    fn a_squeeze_between_two_of_three_grasps_is_internal_and_the_third_feels_none() {
+        // Grasps 1 and 2 push towards each other with 3 N along their line; grasp 3 does nothing.
+        // The centroid is (1, 1, 0): grasp 1's direction is (−1, −1, 0)/√2, so its push along +x
+        // is −3/√2 N of axial force (a squeeze) and 3/√2 N of shear, and about the centroid its
+        // force has the moment (−1, −1, 0) × (3, 0, 0) = (0, 0, 3) N·m, about grasp 1's direction
+        // no twist. Grasp 2 mirrors it.
+        let w = [
+            grasp(v(0.0, 0.0, 0.0), v(3.0, 0.0, 0.0), Vector3::zeros()),
+            grasp(v(2.0, 0.0, 0.0), v(-3.0, 0.0, 0.0), Vector3::zeros()),
+            grasp(v(1.0, 3.0, 0.0), Vector3::zeros(), Vector3::zeros()),
+        ];
+        let out = internal(&w);
+        for (got, given) in out.internal_part().iter().zip(&w) {
+            assert!((got.force - given.force).norm() < 1e-12, "{got:?}");
+            assert!((got.moment - given.moment).norm() < 1e-12, "{got:?}");
+        }
+        let h = 3.0 / 2f64.sqrt();
+        let squeezed = InternalWrench {
+            force_n: 3.0,
+            axial_n: -h,
+            shear_n: h,
+            torque_nm: 3.0,
+            twist_nm: 0.0,
+            bending_nm: 3.0,
+        };
+        assert!(near(&out.grasps()[0], &squeezed), "{:?}", out.grasps()[0]);
+        assert!(near(&out.grasps()[1], &squeezed), "{:?}", out.grasps()[1]);
+        assert!(near(&out.grasps()[2], &InternalWrench::default()));
+        assert!(near(out.object(), &squeezed), "{:?}", out.object());
+    }
+
+    #[test]
     fn opposite_moments_about_the_grasp_line_are_twist() {
-        let w = InternalWrench::from_grasps(
+        let w = two(
             &grasp(v(0.0, 0.0, 0.0), Vector3::zeros(), v(-0.7, 0.0, 0.0)),
             &grasp(v(1.0, 0.0, 0.0), Vector3::zeros(), v(0.7, 0.0, 0.0)),
         );
@@ -229,29 +464,104 @@ mod tests {
     }
 
     #[test]
-    fn the_internal_part_has_no_net_wrench_and_is_a_projection() {
-        let a = grasp(v(0.1, -0.2, 0.3), v(1.0, -2.0, 0.3), v(0.2, 0.1, -0.4));
-        let b = grasp(v(0.4, 0.3, 0.2), v(-0.5, 1.0, 2.0), v(0.0, 0.3, 0.1));
-        let w_i = internal_part(&a, &b);
-        let f = |k: usize| Vector3::new(w_i[k], w_i[k + 1], w_i[k + 2]);
-        assert!((f(0) + f(6)).norm() < 1e-12);
-        let moment = f(3) + f(9) + (a.point - b.point).cross(&f(0));
-        assert!(moment.norm() < 1e-12, "net moment {moment}");
-        let again = internal_part(&grasp(a.point, f(0), f(3)), &grasp(b.point, f(6), f(9)));
-        assert!((again - w_i).norm() < 1e-12);
+    fn the_internal_part_has_no_net_wrench_is_a_projection_and_ignores_the_reference_point() {
+        let mut draw = Draw(7);
+        for n in 2..=5 {
+            for _ in 0..20 {
+                let w = draw.grasps(n);
+                let out = internal(&w);
+                let w_i = out.internal_part();
+                let (f, m) = net(w_i, &draw.vector(1.0));
+                assert!(f.norm() < 1e-12 && m.norm() < 1e-12, "net {f} {m}");
+                // Projecting again changes nothing.
+                let again = internal(w_i);
+                for (x, y) in again.internal_part().iter().zip(w_i) {
+                    assert!((x.force - y.force).norm() < 1e-12);
+                    assert!((x.moment - y.moment).norm() < 1e-12);
+                }
+                // The rest, w − w_I, is in the row space of G: orthogonal to its null space (the
+                // internal part of other wrenches at the same grasp points).
+                let other: Vec<GraspWrench> = w
+                    .iter()
+                    .map(|g| grasp(g.point, draw.vector(5.0), draw.vector(0.5)))
+                    .collect();
+                let other = internal(&other);
+                let dot: f64 = w
+                    .iter()
+                    .zip(w_i)
+                    .zip(other.internal_part())
+                    .map(|((g, gi), o)| {
+                        (g.force - gi.force).dot(&o.force) + (g.moment - gi.moment).dot(&o.moment)
+                    })
+                    .sum();
+                assert!(dot.abs() < 1e-10, "{dot}");
+                // About another reference point: the same projection.
+                let mut about = vec![GraspWrench::default(); n];
+                project(&w, &draw.vector(2.0), &mut about);
+                for (x, y) in about.iter().zip(w_i) {
+                    assert!((x.force - y.force).norm() < 1e-11);
+                    assert!((x.moment - y.moment).norm() < 1e-11);
+                }
+                // Per grasp, the internal forces and the moments about the centroid sum to zero.
+                let c = centroid(&w);
+                let (f, m) = net(w_i, &c);
+                assert!(f.norm() < 1e-12 && m.norm() < 1e-12);
+            }
+        }
     }
 
     #[test]
-    fn adding_a_load_share_leaves_the_internal_part() {
-        let a = grasp(v(0.1, -0.2, 0.3), v(1.0, -2.0, 0.3), v(0.2, 0.1, -0.4));
-        let b = grasp(v(0.4, 0.3, 0.2), v(-0.5, 1.0, 2.0), v(0.0, 0.3, 0.1));
-        let load = v(3.0, 1.0, -7.0);
-        let w1 = InternalWrench::from_grasps(&a, &b);
-        let w2 = InternalWrench::from_grasps(
-            &grasp(a.point, a.force + load, a.moment),
-            &grasp(b.point, b.force + load, b.moment),
-        );
-        assert!(near(&w1, &w2), "{w1:?} vs {w2:?}");
+    fn with_two_grasps_both_give_the_two_grasp_decomposition() {
+        let mut draw = Draw(3);
+        for _ in 0..200 {
+            let w = draw.grasps(2);
+            let expect = two_grasp_reference(&w[0], &w[1]);
+            let out = internal(&w);
+            for got in out.grasps().iter().chain([out.object()]) {
+                for (x, y) in fields(got).iter().zip(fields(&expect)) {
+                    assert!(
+                        (x - y).abs() <= 1e-12 * (1.0 + y.abs()),
+                        "{got:?} vs {expect:?}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn adding_equal_load_shares_leaves_the_internal_part() {
+        let mut draw = Draw(11);
+        for n in 2..=4 {
+            let w = draw.grasps(n);
+            let load = v(3.0, 1.0, -7.0);
+            let loaded: Vec<GraspWrench> = w
+                .iter()
+                .map(|g| grasp(g.point, g.force + load, g.moment))
+                .collect();
+            let (a, b) = (internal(&w), internal(&loaded));
+            for (x, y) in a.grasps().iter().zip(b.grasps()) {
+                assert!(near(x, y), "{x:?} vs {y:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_object_takes_the_largest_of_each_over_the_grasps() {
+        let w = [
+            grasp(v(0.0, 0.0, 0.0), v(3.0, 0.0, 0.0), Vector3::zeros()),
+            grasp(v(2.0, 0.0, 0.0), v(-3.0, 0.0, 0.0), Vector3::zeros()),
+            grasp(v(1.0, 3.0, 0.0), v(0.0, 1.0, 0.0), Vector3::zeros()),
+            grasp(v(1.0, -3.0, 0.0), v(0.0, -1.0, 0.0), Vector3::zeros()),
+        ];
+        let out = internal(&w);
+        let g = out.grasps();
+        let largest = |f: fn(&InternalWrench) -> f64| g.iter().map(f).fold(0.0, f64::max);
+        let o = out.object();
+        assert_eq!(o.force_n, largest(|w| w.force_n));
+        assert_eq!(o.shear_n, largest(|w| w.shear_n));
+        assert_eq!(o.torque_nm, largest(|w| w.torque_nm));
+        assert_eq!(o.axial_n.abs(), largest(|w| w.axial_n.abs()));
+        assert!(g.iter().any(|w| w.axial_n == o.axial_n));
     }
 
     #[test]

@@ -82,11 +82,10 @@ fn the_generated_mjcf_puts_every_link_and_tool_where_our_kinematics_does_to_1e_9
     let n = rig.dof();
     let (arm_a, arm_b) = (&rig.arms()[0], &rig.arms()[1]);
     let xml = mjcf::generate(&MjcfInput {
-        arm_a,
-        arm_b,
+        rig,
+        master: scenario.master,
         physics: physics(&scenario),
-        initial_a: &scenario.initial_joints[rig.joints(0)],
-        initial_b: &scenario.initial_joints[rig.joints(1)],
+        initial: &scenario.initial_joints,
         gains: &vec![ServoGains { kp: 1.0, kd: 1.0 }; n],
     });
     let model = Arc::new(MjModel::from_xml_string(&xml).unwrap());
@@ -151,7 +150,7 @@ fn the_mass_of_each_arm_in_mujoco_is_that_of_its_dynamics_file() {
     let p = physics(&scenario);
     let plant = PhysicsPlant::new(&scenario, p).unwrap();
     let model = plant.model();
-    for (prefix, arm) in [("a", &p.a), ("b", &p.b)] {
+    for (prefix, arm) in [("a", &p.arms[0]), ("b", &p.arms[1])] {
         let expected: f64 = arm.dynamics.links.iter().map(|l| l.mass_kg).sum();
         let got: f64 = (1..=arm.dynamics.links.len())
             .map(|i| {
@@ -171,10 +170,10 @@ fn the_mass_of_each_arm_in_mujoco_is_that_of_its_dynamics_file() {
 fn with_payload_compensation(scenario: &Scenario, on: bool) -> Scenario {
     let mut s = scenario.clone();
     if let RobotResponse::Mujoco(p) = &mut s.response {
-        p.a.payload_compensation = on;
-        p.b.payload_compensation = on;
-        p.a.noise_std = 0.0;
-        p.b.noise_std = 0.0;
+        for arm in &mut p.arms {
+            arm.payload_compensation = on;
+            arm.noise_std = 0.0;
+        }
     }
     s
 }
@@ -196,7 +195,10 @@ fn at_rest_the_two_grasps_hold_exactly_the_bar_s_weight() {
     let scenario = with_payload_compensation(&load("caseA.toml"), false);
     let p = physics(&scenario).clone();
     let plant = settle(&scenario, 300);
-    let [a, b] = *plant.grasp_wrenches_on_object();
+    let [a, b] = plant.grasp_wrenches_on_object() else {
+        panic!("two grasps")
+    };
+    let (a, b) = (*a, *b);
     let weight = p.object.mass_kg * p.gravity_m_s2;
     let net = a.force + b.force;
     assert!(

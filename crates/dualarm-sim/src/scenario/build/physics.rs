@@ -10,8 +10,8 @@ use crate::scenario::{ranges, ScenarioError};
 use dualarm::kinematics::Rig;
 
 impl Builder<'_> {
-    /// Validates the physics response of a scenario with control period `period_s`: two arms, named
-    /// `a` and `b` (`[robot.a]`, `[robot.b]`), holding one object.
+    /// Validates the physics response of a scenario with control period `period_s`: every arm of
+    /// the rig (two or more, any names; `[robot.NAME]` each) holding one object.
     pub(super) fn physics(
         &self,
         file: &PhysicsFile,
@@ -19,13 +19,40 @@ impl Builder<'_> {
         dir: &Path,
         period_s: f64,
     ) -> Result<PhysicsResponse> {
-        if rig.names() != ["a", "b"] {
+        // The scenario has at least two arms (checked at `arms`); say so again here, since the
+        // object needs two hands.
+        if rig.arm_count() < 2 {
             return Err(self.invalid(
                 "robot.model",
                 format!(
-                    "the physics model holds one object in two hands: it takes the arms a and b \
-                     ([robot.a], [robot.b]), the scenario has {}",
-                    rig.names().join(", ")
+                    "the physics model holds one object in two or more hands, the scenario has \
+                     {} arm(s)",
+                    rig.arm_count()
+                ),
+            ));
+        }
+        if let Some(name) = rig
+            .names()
+            .iter()
+            .find(|n| PhysicsFile::OWN_KEYS.contains(&n.as_str()))
+        {
+            return Err(self.invalid(
+                format!("arms.{name}"),
+                format!(
+                    "under the physics model an arm cannot be named '{name}': [robot.{name}] is \
+                     the model's own key ({}); rename the arm",
+                    PhysicsFile::OWN_KEYS.join(", ")
+                ),
+            ));
+        }
+        if let Some(name) = file.arms.keys().find(|n| rig.index_of(n).is_none()) {
+            return Err(self.invalid(
+                format!("robot.{name}"),
+                format!(
+                    "no arm '{name}': the physics model takes one table per arm, [robot.{}] (and \
+                     its own keys {})",
+                    rig.names().join("], [robot."),
+                    PhysicsFile::OWN_KEYS[1..].join(", ")
                 ),
             ));
         }
@@ -50,8 +77,12 @@ impl Builder<'_> {
             "robot.gravity_m_s2",
         )?;
         let default_arm = ArmPhysicsFile::default();
-        let a = self.arm_physics(file.a.as_ref().unwrap_or(&default_arm), rig, 0, dir, h)?;
-        let b = self.arm_physics(file.b.as_ref().unwrap_or(&default_arm), rig, 1, dir, h)?;
+        let arms = (0..rig.arm_count())
+            .map(|i| {
+                let table = file.arms.get(&rig.names()[i]).unwrap_or(&default_arm);
+                self.arm_physics(table, rig, i, dir, h)
+            })
+            .collect::<Result<Vec<_>>>()?;
         let object = file.object.clone().unwrap_or_default();
         let object = HeldObject {
             mass_kg: self.range(
@@ -84,8 +115,7 @@ impl Builder<'_> {
             seed: file.seed.unwrap_or(0),
             physics_period_s: h,
             gravity_m_s2: gravity,
-            a,
-            b,
+            arms,
             object,
             weld,
         })

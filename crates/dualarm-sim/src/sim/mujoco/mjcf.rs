@@ -1,22 +1,23 @@
 //! MJCF (MuJoCo's XML) generated from our own arm models: one body per link, in the joint frames
-//! of the [`dualarm::model::SerialChain`], with the link masses and inertias of the arm's dynamics file, capsule
-//! geometry (no collisions), the joint ranges as limits, a position and a velocity actuator per
-//! joint (the servo), and the held object as a free body welded to both tools.
+//! of the [`dualarm::model::SerialChain`], with the link masses and inertias of the arm's dynamics
+//! file, capsule geometry (no collisions), the joint ranges as limits, a position and a velocity
+//! actuator per joint (the servo), and the held object as a free body welded to every arm's tool.
 //!
-//! Frames: body `a_link{i}` is joint i's moved frame, so that MuJoCo's hinge angle is our `q_i`:
-//! the body sits at `previous_from_joint·Rz(offset)` in its parent and turns about `(0, 0, sign)`;
-//! a prismatic joint sits at `previous_from_joint·Tz(offset)` and slides along `(0, 0, sign)`. The
-//! site `a_tool` is the tool frame (`last_from_tool` in the last body). The object's frame has the
-//! orientation of A's tool at the start and its origin midway between the two grasp points; its
-//! sites `object_grasp_a`, `object_grasp_b` coincide with the tools at the start and are welded to
-//! them.
+//! Frames: for the arm named `a`, body `a_link{i}` is joint i's moved frame, so that MuJoCo's hinge
+//! angle is our `q_i`: the body sits at `previous_from_joint·Rz(offset)` in its parent and turns
+//! about `(0, 0, sign)`; a prismatic joint sits at `previous_from_joint·Tz(offset)` and slides along
+//! `(0, 0, sign)`. The site `a_tool` is the tool frame (`last_from_tool` in the last body); every
+//! arm's names are prefixed by its own name the same way. The object's frame has the orientation
+//! of the master's tool at the start and its origin at the centroid of the grasp points (midway
+//! between them for two arms); its site `object_grasp_{name}` for each arm coincides with that
+//! arm's tool at the start (the tools' relative poses) and is welded to it (`grasp_{name}`).
 
 use std::fmt::Write;
 
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 
 use crate::scenario::physics::{ArmPhysics, PhysicsResponse};
-use dualarm::kinematics::{Arm, KinematicsData};
+use dualarm::kinematics::{Arm, KinematicsData, Rig};
 use dualarm::model::JointKind;
 use dualarm::spatial::Pose;
 
@@ -34,45 +35,45 @@ pub struct ServoGains {
 
 /// What the generated model is made of.
 pub struct MjcfInput<'a> {
-    /// Arm A, placed in the world.
-    pub arm_a: &'a Arm,
-    /// Arm B.
-    pub arm_b: &'a Arm,
+    /// The arms, placed in the world, with their names (two or more; every one holds the object).
+    pub rig: &'a Rig,
+    /// The master's index in `rig`: the object's frame has its tool's orientation at the start.
+    pub master: usize,
     /// The physics response (dynamics, object, weld, time step, gravity).
     pub physics: &'a PhysicsResponse,
-    /// The initial joint positions of A and B: where the object is created.
-    pub initial_a: &'a [f64],
-    /// See `initial_a`.
-    pub initial_b: &'a [f64],
-    /// Servo gains `[A; B]`, one per joint.
+    /// The initial joint positions of every arm, stacked in the rig's order: where the object is
+    /// created.
+    pub initial: &'a [f64],
+    /// Servo gains, one per joint, stacked in the rig's order.
     pub gains: &'a [ServoGains],
 }
 
-/// The object's pose in the world and its two grasp frames, from the tools' initial poses.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// The object's pose in the world and its grasp frames, from the tools' initial poses.
+#[derive(Clone, Debug, PartialEq)]
 pub struct ObjectFrames {
-    /// `world ← object`.
+    /// `world ← object`: the master's tool orientation, the origin at the grasp points' centroid.
     pub world_from_object: Pose,
-    /// `object ← grasp A` (= A's tool at the start).
-    pub object_from_grasp_a: Pose,
-    /// `object ← grasp B`.
-    pub object_from_grasp_b: Pose,
+    /// `object ← grasp i` (= arm i's tool at the start), one per arm in the rig's order.
+    pub object_from_grasp: Vec<Pose>,
 }
 
 impl ObjectFrames {
-    /// The frames for tools at `world_from_a_tool`, `world_from_b_tool`.
-    pub fn new(world_from_a_tool: &Pose, world_from_b_tool: &Pose) -> ObjectFrames {
-        let mid =
-            0.5 * (world_from_a_tool.translation.vector + world_from_b_tool.translation.vector);
+    /// The frames for tools at `world_from_tools` (one per arm, two or more), the object's
+    /// orientation that of tool `master`.
+    pub fn new(master: usize, world_from_tools: &[Pose]) -> ObjectFrames {
+        let mut sum = Vector3::zeros();
+        for tool in world_from_tools {
+            sum += tool.translation.vector;
+        }
+        let centroid = sum / world_from_tools.len() as f64;
         let world_from_object = Pose::from_parts(
-            nalgebra::Translation3::from(mid),
-            world_from_a_tool.rotation,
+            nalgebra::Translation3::from(centroid),
+            world_from_tools[master].rotation,
         );
         let inv = world_from_object.inverse();
         ObjectFrames {
             world_from_object,
-            object_from_grasp_a: inv * world_from_a_tool,
-            object_from_grasp_b: inv * world_from_b_tool,
+            object_from_grasp: world_from_tools.iter().map(|t| inv * t).collect(),
         }
     }
 }
@@ -104,14 +105,16 @@ pub fn generate(input: &MjcfInput) -> String {
     let _ = writeln!(x, "    <flag contact=\"disable\"/>");
     let _ = writeln!(x, "  </option>");
     let _ = writeln!(x, "  <worldbody>");
-    let n_a = input.arm_a.model.dof();
-    arm_bodies(&mut x, "a", input.arm_a, &p.a);
-    arm_bodies(&mut x, "b", input.arm_b, &p.b);
-    let frames = ObjectFrames::new(
-        &world_from_tool(input.arm_a, input.initial_a),
-        &world_from_tool(input.arm_b, input.initial_b),
-    );
-    object_body(&mut x, p, &frames);
+    let rig = input.rig;
+    let names = rig.names();
+    for (i, (name, arm)) in names.iter().zip(rig.arms()).enumerate() {
+        arm_bodies(&mut x, name, i, arm, &p.arms[i]);
+    }
+    let tools: Vec<Pose> = (0..rig.arm_count())
+        .map(|i| world_from_tool(&rig.arms()[i], &input.initial[rig.joints(i)]))
+        .collect();
+    let frames = ObjectFrames::new(input.master, &tools);
+    object_body(&mut x, p, names, &frames);
     let _ = writeln!(x, "  </worldbody>");
     let solref = format!(
         "{} {}",
@@ -119,7 +122,7 @@ pub fn generate(input: &MjcfInput) -> String {
         num(p.weld.damping_ratio)
     );
     let _ = writeln!(x, "  <equality>");
-    for arm in ["a", "b"] {
+    for arm in names {
         let _ = writeln!(
             x,
             "    <weld name=\"grasp_{arm}\" site1=\"{arm}_tool\" site2=\"object_grasp_{arm}\" solref=\"{solref}\"/>"
@@ -127,11 +130,8 @@ pub fn generate(input: &MjcfInput) -> String {
     }
     let _ = writeln!(x, "  </equality>");
     let _ = writeln!(x, "  <actuator>");
-    for (prefix, arm, gains) in [
-        ("a", input.arm_a, &input.gains[..n_a]),
-        ("b", input.arm_b, &input.gains[n_a..]),
-    ] {
-        for (i, g) in gains.iter().enumerate().take(arm.model.dof()) {
+    for (k, prefix) in names.iter().enumerate() {
+        for (i, g) in input.gains[rig.joints(k)].iter().enumerate() {
             let name = format!("{prefix}_q{}", i + 1);
             let _ = writeln!(
                 x,
@@ -150,7 +150,9 @@ pub fn generate(input: &MjcfInput) -> String {
     x
 }
 
-fn arm_bodies(x: &mut String, prefix: &str, arm: &Arm, physics: &ArmPhysics) {
+/// Arm `index` of the rig, named `prefix`: its bodies, joints, geometry (drawn in group
+/// `index + 1`, at most 5) and tool site.
+fn arm_bodies(x: &mut String, prefix: &str, index: usize, arm: &Arm, physics: &ArmPhysics) {
     let joints = arm.model.joints();
     let n = joints.len();
     for (i, joint) in joints.iter().enumerate() {
@@ -229,7 +231,7 @@ fn arm_bodies(x: &mut String, prefix: &str, arm: &Arm, physics: &ArmPhysics) {
                 "{indent}  <geom type=\"capsule\" fromto=\"0 0 0 {}\" size=\"{}\" contype=\"0\" conaffinity=\"0\" group=\"{}\"/>",
                 vec3(&next),
                 num(LINK_RADIUS_M),
-                if prefix == "a" { 1 } else { 2 }
+                (index + 1).min(5)
             );
         } else {
             let _ = writeln!(
@@ -251,33 +253,51 @@ fn arm_bodies(x: &mut String, prefix: &str, arm: &Arm, physics: &ArmPhysics) {
     }
 }
 
-fn object_body(x: &mut String, p: &PhysicsResponse, frames: &ObjectFrames) {
-    let a = frames.object_from_grasp_a.translation.vector;
-    let b = frames.object_from_grasp_b.translation.vector;
+/// The held object: with two grasps a uniform bar between them; with more, a star of equal bars
+/// (`mass_kg / N` each) from the grasps' centroid to each grasp, so that its centre of mass is the
+/// centroid, where the object's frame is.
+fn object_body(x: &mut String, p: &PhysicsResponse, names: &[String], frames: &ObjectFrames) {
+    let points: Vec<Vector3<f64>> = frames
+        .object_from_grasp
+        .iter()
+        .map(|g| g.translation.vector)
+        .collect();
     let _ = writeln!(
         x,
         "    <body name=\"object\" {}>",
         pose_attributes(&frames.world_from_object)
     );
     let _ = writeln!(x, "      <freejoint name=\"object\"/>");
-    let inertia = bar_inertia(p.object.mass_kg, p.object.radius_m, &(b - a));
+    let (m, r) = (p.object.mass_kg, p.object.radius_m);
+    let inertia = if let [a, b] = points[..] {
+        bar_inertia(m, r, &(b - a))
+    } else {
+        star_inertia(m, r, &points)
+    };
     let _ = writeln!(
         x,
         "      <inertial pos=\"0 0 0\" mass=\"{}\" fullinertia=\"{}\"/>",
-        num(p.object.mass_kg),
+        num(m),
         full_inertia(&inertia)
     );
-    let _ = writeln!(
-        x,
-        "      <geom type=\"capsule\" fromto=\"{} {}\" size=\"{}\" contype=\"0\" conaffinity=\"0\" rgba=\"0.9 0.6 0.1 1\"/>",
-        vec3(&a),
-        vec3(&b),
-        num(p.object.radius_m)
-    );
-    for (arm, pose) in [
-        ("a", &frames.object_from_grasp_a),
-        ("b", &frames.object_from_grasp_b),
-    ] {
+    let bars: Vec<(Vector3<f64>, Vector3<f64>)> = if let [a, b] = points[..] {
+        vec![(a, b)]
+    } else {
+        points.iter().map(|&g| (Vector3::zeros(), g)).collect()
+    };
+    for (from, to) in bars {
+        if (to - from).norm() <= 1e-6 {
+            continue;
+        }
+        let _ = writeln!(
+            x,
+            "      <geom type=\"capsule\" fromto=\"{} {}\" size=\"{}\" contype=\"0\" conaffinity=\"0\" rgba=\"0.9 0.6 0.1 1\"/>",
+            vec3(&from),
+            vec3(&to),
+            num(r)
+        );
+    }
+    for (arm, pose) in names.iter().zip(&frames.object_from_grasp) {
         let _ = writeln!(
             x,
             "      <site name=\"object_grasp_{arm}\" {}/>",
@@ -285,6 +305,21 @@ fn object_body(x: &mut String, p: &PhysicsResponse, frames: &ObjectFrames) {
         );
     }
     let _ = writeln!(x, "    </body>");
+}
+
+/// The inertia about the origin of N uniform solid cylinders of mass `m/N` and radius `r` from the
+/// origin to each of `points`: each bar's own inertia ([`bar_inertia`]) moved by the parallel axis
+/// theorem to the origin, `+ (m/N)·(‖d‖²·I − d·dᵀ)`, `d` its centre.
+pub fn star_inertia(m: f64, r: f64, points: &[Vector3<f64>]) -> Matrix3<f64> {
+    let each = m / points.len() as f64;
+    points
+        .iter()
+        .map(|p| {
+            let d = 0.5 * p;
+            bar_inertia(each, r, p)
+                + each * (d.norm_squared() * Matrix3::identity() - d * d.transpose())
+        })
+        .sum()
 }
 
 /// The inertia about its centre of a uniform solid cylinder of mass `m`, radius `r`, whose axis is

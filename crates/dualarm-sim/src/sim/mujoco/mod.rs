@@ -3,7 +3,7 @@
 //!
 //! * [`mjcf`]: the MJCF model generated from our own arm models and their dynamics files;
 //! * [`plant`]: the simulated robots of `[robot] model = "mujoco"`: servoed joints, gravity
-//!   compensation, the object welded to both tools, and the internal wrench on the object.
+//!   compensation, the object welded to every arm's tool, and the internal wrench on the object.
 //!
 //! `docs/physics.md` explains the model.
 

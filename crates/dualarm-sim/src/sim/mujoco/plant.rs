@@ -1,4 +1,4 @@
-//! Both arms and the held object in MuJoCo, driven by the controller's joint velocities through
+//! Every arm and the held object in MuJoCo, driven by the controller's joint velocities through
 //! each joint's servo (`docs/physics.md`).
 //!
 //! One control period of `advance`: the command goes through the delay and the saturation of each
@@ -6,8 +6,9 @@
 //! physics steps, every joint's servo integrates it into a reference `q_ref += u·h` and applies
 //! `τ = kp·(q_ref − q) + kd·(u − q̇)` (MuJoCo position and velocity actuators; the damping is
 //! integrated implicitly), on top of the gravity compensation of the arm's own links (`gravcomp`)
-//! and, optionally, of half the object's weight (`τ = Jᵀ·w` at the tool). After each physics step
-//! the two weld forces on the object give its internal wrench.
+//! and, optionally, of its share of the object's weight (`τ = Jᵀ·w` at the tool, `1/N` of the
+//! weight with N arms). After each physics step the weld forces on the object give its internal
+//! wrench.
 
 use std::sync::{Arc, Once};
 
@@ -18,7 +19,7 @@ use nalgebra::{Matrix3, Vector3};
 use super::mjcf::{self, MjcfInput, ServoGains};
 use crate::scenario::physics::PhysicsResponse;
 use crate::scenario::Scenario;
-use crate::sim::wrench::{GraspWrench, InternalWrench, InternalWrenchStats};
+use crate::sim::wrench::{GraspWrench, InternalWrench, InternalWrenchStats, InternalWrenches};
 use dualarm::random::Rng;
 
 /// A physics model that MuJoCo could not build from the generated MJCF (a bug, or parameters
@@ -27,24 +28,26 @@ use dualarm::random::Rng;
 #[error("MuJoCo rejected the generated model: {0}")]
 pub struct PhysicsError(pub String);
 
-/// Both arms and the object in MuJoCo; sized once, never allocates per step.
+/// Every arm and the object in MuJoCo; sized once, never allocates per step.
+#[derive(Clone)]
 pub struct PhysicsPlant {
     data: MjData<Arc<MjModel>>,
     n: usize,
     substeps: usize,
     h: f64,
-    /// Per joint `[A; B]`: qpos and dof addresses, actuator indices.
+    /// Per joint (stacked in the rig's order): qpos and dof addresses, actuator indices.
     qpos_adr: Vec<usize>,
     dof_adr: Vec<usize>,
     position_actuator: Vec<usize>,
     velocity_actuator: Vec<usize>,
     object_body: usize,
     object_dof: usize,
-    tool_site: [usize; 2],
-    grasp_site: [usize; 2],
-    weld: [usize; 2],
-    /// Joints of A are `0..n_a`, of B `n_a..n`.
-    n_a: usize,
+    /// Per arm (rig order): its tool site, the object's grasp site and the weld between them.
+    tool_site: Vec<usize>,
+    grasp_site: Vec<usize>,
+    weld: Vec<usize>,
+    /// Per arm: its joints in the stacked vector.
+    joints: Vec<std::ops::Range<usize>>,
     q_ref: Vec<f64>,
     velocity: Vec<f64>,
     delay: Vec<usize>,
@@ -55,39 +58,23 @@ pub struct PhysicsPlant {
     noise_std: Vec<f64>,
     noisy: bool,
     rng: Rng,
-    payload: [bool; 2],
-    /// Half the object's weight (N).
-    half_weight_n: f64,
-    /// MuJoCo's velocity dimension (both arms and the object's 6).
+    /// Per arm: whether its servo carries its share of the object's weight.
+    payload: Vec<bool>,
+    /// Each arm's share of the object's weight, `m·g/N` (N).
+    weight_share_n: f64,
+    /// MuJoCo's velocity dimension (every arm and the object's 6).
     nv: usize,
     /// `mj_jacSite`'s translational Jacobian, 3×nv.
     jacp: Vec<f64>,
-    grasps: [GraspWrench; 2],
-    wrench: InternalWrench,
+    /// Per weld: the generalised force on the object's free joint.
+    generalised: Vec<[f64; 6]>,
+    /// Per arm: its grasp's wrench on the object.
+    grasps: Vec<GraspWrench>,
+    wrenches: InternalWrenches,
+    /// The object's internal wrench over every physics step, then each grasp's.
     stats: InternalWrenchStats,
+    grasp_stats: Vec<InternalWrenchStats>,
     step: usize,
-}
-
-impl Clone for PhysicsPlant {
-    fn clone(&self) -> Self {
-        PhysicsPlant {
-            data: self.data.clone(),
-            qpos_adr: self.qpos_adr.clone(),
-            dof_adr: self.dof_adr.clone(),
-            position_actuator: self.position_actuator.clone(),
-            velocity_actuator: self.velocity_actuator.clone(),
-            q_ref: self.q_ref.clone(),
-            velocity: self.velocity.clone(),
-            delay: self.delay.clone(),
-            history: self.history.clone(),
-            max_velocity: self.max_velocity.clone(),
-            applied: self.applied.clone(),
-            noise_std: self.noise_std.clone(),
-            rng: self.rng.clone(),
-            jacp: self.jacp.clone(),
-            ..*self
-        }
-    }
 }
 
 impl std::fmt::Debug for PhysicsPlant {
@@ -137,22 +124,27 @@ impl PhysicsPlant {
             )));
         }
         quiet_mujoco();
-        // Two arms, a and b (checked when the scenario was built).
+        // Two or more arms, each with its physics table (checked when the scenario was built).
         let rig = &scenario.rig;
-        let n_a = rig.joints(0).len();
         let n = rig.dof();
+        let arms = rig.arm_count();
+        let joints: Vec<std::ops::Range<usize>> = (0..arms).map(|i| rig.joints(i)).collect();
+        // The arm of each stacked joint.
+        let arm_of: Vec<usize> = (0..n)
+            .map(|j| joints.iter().position(|r| r.contains(&j)).unwrap_or(0))
+            .collect();
+        let names = joint_names(rig);
         let mut input = MjcfInput {
-            arm_a: &rig.arms()[0],
-            arm_b: &rig.arms()[1],
+            rig,
+            master: scenario.master,
             physics,
-            initial_a: &scenario.initial_joints[rig.joints(0)],
-            initial_b: &scenario.initial_joints[rig.joints(1)],
+            initial: &scenario.initial_joints,
             gains: &vec![ServoGains { kp: 0.0, kd: 0.0 }; n],
         };
         // A first model for the mass matrix at the start.
         let first = model(&mjcf::generate(&input))?;
         let mut data = MjData::new(first.clone());
-        let (qpos_adr, dof_adr) = joint_addresses(&first, n_a, n)?;
+        let (qpos_adr, dof_adr) = joint_addresses(&first, &names)?;
         set_arm_qpos(&mut data, &qpos_adr, scenario);
         data.forward();
         let nv = first.ffi().nv as usize;
@@ -161,7 +153,7 @@ impl PhysicsPlant {
             .map_err(|e| PhysicsError(format!("mass matrix: {e:?}")))?;
         let gains: Vec<ServoGains> = (0..n)
             .map(|i| {
-                let arm = if i < n_a { &physics.a } else { &physics.b };
+                let arm = &physics.arms[arm_of[i]];
                 let (w, zeta) = (arm.servo_frequency_rad_s, arm.servo_damping_ratio);
                 let mii = m[dof_adr[i] * nv + dof_adr[i]];
                 ServoGains {
@@ -183,74 +175,66 @@ impl PhysicsPlant {
         };
         let mut position_actuator = Vec::with_capacity(n);
         let mut velocity_actuator = Vec::with_capacity(n);
-        for i in 0..n {
-            let name = joint_name(i, n_a);
+        for name in &names {
             position_actuator.push(id(MjtObjBase::mjOBJ_ACTUATOR, &format!("{name}_position"))?);
             velocity_actuator.push(id(MjtObjBase::mjOBJ_ACTUATOR, &format!("{name}_velocity"))?);
         }
         let object_joint = id(MjtObjBase::mjOBJ_JOINT, "object")?;
         let object_dof = model.jnt_dofadr()[object_joint] as usize;
-        let per_joint =
-            |f: &dyn Fn(&crate::scenario::physics::ArmPhysics, usize) -> f64| -> Vec<f64> {
-                (0..n_a)
-                    .map(|i| f(&physics.a, i))
-                    .chain((0..n - n_a).map(|i| f(&physics.b, i)))
-                    .collect()
-            };
+        let per_joint = |f: &dyn Fn(&crate::scenario::physics::ArmPhysics, usize) -> f64| {
+            (0..n)
+                .map(|j| f(&physics.arms[arm_of[j]], j - joints[arm_of[j]].start))
+                .collect::<Vec<f64>>()
+        };
         let delay: Vec<usize> = (0..n)
-            .map(|i| {
-                if i < n_a {
-                    physics.a.delay_periods
-                } else {
-                    physics.b.delay_periods
-                }
-            })
+            .map(|j| physics.arms[arm_of[j]].delay_periods)
             .collect();
         let rows = delay.iter().copied().max().unwrap_or(0) + 1;
         let noise_std = per_joint(&|a, _| a.noise_std);
         let q_ref: Vec<f64> = qpos_adr.iter().map(|&a| data.qpos()[a]).collect();
         let substeps = (scenario.period_s / physics.physics_period_s).round() as usize;
+        let max_velocity = per_joint(&|a, i| a.max_joint_velocity[i]);
+        let per_arm = |kind: MjtObjBase, name: &dyn Fn(&str) -> String| {
+            rig.names()
+                .iter()
+                .map(|a| id(kind, &name(a)))
+                .collect::<Result<Vec<usize>, PhysicsError>>()
+        };
         Ok(PhysicsPlant {
             n,
-            n_a,
             substeps,
             h: physics.physics_period_s,
             position_actuator,
             velocity_actuator,
             object_body: id(MjtObjBase::mjOBJ_BODY, "object")?,
             object_dof,
-            tool_site: [
-                id(MjtObjBase::mjOBJ_SITE, "a_tool")?,
-                id(MjtObjBase::mjOBJ_SITE, "b_tool")?,
-            ],
-            grasp_site: [
-                id(MjtObjBase::mjOBJ_SITE, "object_grasp_a")?,
-                id(MjtObjBase::mjOBJ_SITE, "object_grasp_b")?,
-            ],
-            weld: [
-                id(MjtObjBase::mjOBJ_EQUALITY, "grasp_a")?,
-                id(MjtObjBase::mjOBJ_EQUALITY, "grasp_b")?,
-            ],
+            tool_site: per_arm(MjtObjBase::mjOBJ_SITE, &|a| format!("{a}_tool"))?,
+            grasp_site: per_arm(MjtObjBase::mjOBJ_SITE, &|a| format!("object_grasp_{a}"))?,
+            weld: per_arm(MjtObjBase::mjOBJ_EQUALITY, &|a| format!("grasp_{a}"))?,
+            joints,
             q_ref,
             velocity: vec![0.0; n],
             history: vec![0.0; rows * n],
             rows,
             delay,
-            max_velocity: per_joint(&|a, i| a.max_joint_velocity[i]),
+            max_velocity,
             applied: vec![0.0; n],
             noisy: noise_std.iter().any(|s| *s > 0.0),
             noise_std,
             rng: Rng::new(physics.seed),
-            payload: [
-                physics.a.payload_compensation,
-                physics.b.payload_compensation,
-            ],
-            half_weight_n: 0.5 * physics.object.mass_kg * physics.gravity_m_s2,
+            payload: physics
+                .arms
+                .iter()
+                .map(|a| a.payload_compensation)
+                .collect(),
+            weight_share_n: physics.object.mass_kg * physics.gravity_m_s2 / arms as f64,
             jacp: vec![0.0; 3 * nv],
             nv,
-            grasps: [GraspWrench::default(); 2],
-            wrench: InternalWrench::default(),
+            generalised: vec![[0.0; 6]; arms],
+            grasps: vec![GraspWrench::default(); arms],
+            wrenches: InternalWrenches::new(arms),
             stats: InternalWrenchStats::default(),
+            grasp_stats: vec![InternalWrenchStats::default(); arms],
             step: 0,
             qpos_adr,
             dof_adr,
@@ -263,25 +247,35 @@ impl PhysicsPlant {
         !self.noisy
     }
 
-    /// The joint velocities at the end of the last period (rad/s), `[A; B]`.
+    /// The joint velocities at the end of the last period (rad/s), stacked in the rig's order.
     pub fn velocity(&self) -> &[f64] {
         &self.velocity
     }
 
-    /// The two grasps' wrenches on the object at the last physics step, A's then B's (world
-    /// frame; moments about each grasp point).
-    pub fn grasp_wrenches_on_object(&self) -> &[GraspWrench; 2] {
+    /// Each grasp's wrench on the object at the last physics step, one per arm in the rig's
+    /// order (world frame; moments about each grasp point).
+    pub fn grasp_wrenches_on_object(&self) -> &[GraspWrench] {
         &self.grasps
     }
 
-    /// The internal wrench of the last physics step.
+    /// The object's internal wrench at the last physics step ([`InternalWrenches::object`]).
     pub fn internal_wrench(&self) -> &InternalWrench {
-        &self.wrench
+        self.wrenches.object()
     }
 
-    /// The internal wrench's maxima and RMS over every physics step so far.
+    /// The internal wrench at the last physics step, per grasp and for the object.
+    pub fn internal_wrenches(&self) -> &InternalWrenches {
+        &self.wrenches
+    }
+
+    /// The object's internal wrench: maxima and RMS over every physics step so far.
     pub fn internal_stats(&self) -> &InternalWrenchStats {
         &self.stats
+    }
+
+    /// Each grasp's internal wrench: maxima and RMS over every physics step so far (rig order).
+    pub fn grasp_stats(&self) -> &[InternalWrenchStats] {
+        &self.grasp_stats
     }
 
     /// MuJoCo's warnings so far (instabilities, bad accelerations): 0 in a sound run.
@@ -334,9 +328,12 @@ impl PhysicsPlant {
             }
             self.payload_torques();
             self.data.step2();
-            self.grasps = self.grasp_wrenches();
-            self.wrench = InternalWrench::from_grasps(&self.grasps[0], &self.grasps[1]);
-            self.stats.add(&self.wrench);
+            self.grasp_wrenches();
+            self.wrenches.update(&self.grasps);
+            self.stats.add(self.wrenches.object());
+            for (s, w) in self.grasp_stats.iter_mut().zip(self.wrenches.grasps()) {
+                s.add(w);
+            }
         }
         let (qpos, qvel) = (self.data.qpos(), self.data.qvel());
         for i in 0..n {
@@ -350,12 +347,12 @@ impl PhysicsPlant {
         self.step += 1;
     }
 
-    /// `qfrc_applied` on each arm: `Jᵀ·F` at its tool, `F` the force that holds half of the object's
-    /// weight (the object's centre of mass lies midway between the grasps: a bar carried at both
-    /// ends needs no moment from either, and this share has no internal wrench).
+    /// `qfrc_applied` on each arm: `Jᵀ·F` at its tool, `F` the force that holds its share `1/N` of
+    /// the object's weight (the object's centre of mass is the grasps' centroid: equal forces at
+    /// the grasps carry it with no moment from any, and these shares have no internal wrench).
     fn payload_torques(&mut self) {
         let nv = self.nv;
-        let force = Vector3::new(0.0, 0.0, self.half_weight_n);
+        let force = Vector3::new(0.0, 0.0, self.weight_share_n);
         for (arm, &site) in self.tool_site.iter().enumerate() {
             if !self.payload[arm] {
                 continue;
@@ -372,24 +369,19 @@ impl PhysicsPlant {
                     site as i32,
                 );
             }
-            let joints = if arm == 0 {
-                0..self.n_a
-            } else {
-                self.n_a..self.n
-            };
             let qfrc = self.data.qfrc_applied_mut();
-            for i in joints {
+            for i in self.joints[arm].clone() {
                 let d = self.dof_adr[i];
                 qfrc[d] = (0..3).map(|r| self.jacp[r * nv + d] * force[r]).sum();
             }
         }
     }
 
-    /// The two welds' wrenches on the object: for weld k the generalised force
+    /// Each weld's wrench on the object, into `grasps`: for weld k the generalised force
     /// `Σ_r J[r, object dofs]·f[r]` over its constraint rows, i.e. the force (world) and the moment
     /// about the object's origin (in its frame: MuJoCo's free joint) on the object, moved to the
     /// grasp point.
-    fn grasp_wrenches(&self) -> [GraspWrench; 2] {
+    fn grasp_wrenches(&mut self) {
         let data = self.data.ffi();
         let nefc = data.nefc as usize;
         let nv = self.nv;
@@ -403,14 +395,16 @@ impl PhysicsPlant {
                 std::slice::from_raw_parts(data.efc_J, nefc * nv),
             )
         };
-        let mut generalised = [[0.0; 6]; 2];
+        for g in self.generalised.iter_mut() {
+            *g = [0.0; 6];
+        }
         for r in 0..nefc {
             if types[r] != mjtConstraint::mjCNSTR_EQUALITY as i32 {
                 continue;
             }
             for (k, &weld) in self.weld.iter().enumerate() {
                 if ids[r] as usize == weld {
-                    for (j, g) in generalised[k].iter_mut().enumerate() {
+                    for (j, g) in self.generalised[k].iter_mut().enumerate() {
                         *g += jac[r * nv + self.object_dof + j] * forces[r];
                     }
                 }
@@ -422,50 +416,48 @@ impl PhysicsPlant {
         let sites = self.data.site_xpos();
         // The free joint's generalised force: the force (world) and, in the object's frame, the
         // moment about its origin; moved to the grasp point: n_p = n_o + (o − p) × f.
-        let grasp = |g: &[f64; 6], site: usize| {
+        for ((out, g), &site) in self
+            .grasps
+            .iter_mut()
+            .zip(&self.generalised)
+            .zip(&self.grasp_site)
+        {
             let point = Vector3::from(sites[site]);
             let force = Vector3::new(g[0], g[1], g[2]);
             let moment = world_from_object * Vector3::new(g[3], g[4], g[5]);
-            GraspWrench {
+            *out = GraspWrench {
                 point,
                 force,
                 moment: moment + (origin - point).cross(&force),
-            }
-        };
-        [
-            grasp(&generalised[0], self.grasp_site[0]),
-            grasp(&generalised[1], self.grasp_site[1]),
-        ]
+            };
+        }
     }
 }
 
-/// `a_q{i}` for joints of A (`i < n_a`), `b_q{i}` for B's, numbered from 1.
-pub fn joint_name(i: usize, n_a: usize) -> String {
-    if i < n_a {
-        format!("a_q{}", i + 1)
-    } else {
-        format!("b_q{}", i - n_a + 1)
-    }
+/// `{arm}_q{i}` for every joint of the rig, stacked (joints numbered from 1 in each arm).
+pub fn joint_names(rig: &dualarm::kinematics::Rig) -> Vec<String> {
+    rig.names()
+        .iter()
+        .enumerate()
+        .flat_map(|(k, name)| (1..=rig.joints(k).len()).map(move |i| format!("{name}_q{i}")))
+        .collect()
 }
 
 fn joint_addresses(
     model: &MjModel,
-    n_a: usize,
-    n: usize,
+    names: &[String],
 ) -> Result<(Vec<usize>, Vec<usize>), PhysicsError> {
-    let mut qpos = Vec::with_capacity(n);
-    let mut dof = Vec::with_capacity(n);
-    for i in 0..n {
-        let name = joint_name(i, n_a);
+    let mut qpos = Vec::with_capacity(names.len());
+    let mut dof = Vec::with_capacity(names.len());
+    for name in names {
         let j = model
-            .name_to_id(MjtObjBase::mjOBJ_JOINT, &name)
+            .name_to_id(MjtObjBase::mjOBJ_JOINT, name)
             .ok_or_else(|| PhysicsError(format!("no joint named {name}")))?;
         qpos.push(model.jnt_qposadr()[j] as usize);
         dof.push(model.jnt_dofadr()[j] as usize);
     }
     Ok((qpos, dof))
 }
-
 fn set_arm_qpos(data: &mut MjData<Arc<MjModel>>, qpos_adr: &[usize], scenario: &Scenario) {
     let qpos = data.qpos_mut();
     for (&a, &v) in qpos_adr.iter().zip(&scenario.initial_joints) {
