@@ -357,6 +357,222 @@ fn the_physics_log_adds_the_internal_wrench_columns() {
     }
 }
 
+const THREE: &str = "three_lwr_circle.toml";
+
+fn run(scenario: &Scenario) -> dualarm_sim::sim::Summary {
+    let mut sim = dualarm_sim::sim::Simulation::new(scenario).unwrap();
+    sim.run::<Vec<u8>>(None, &mut |_, _| {})
+        .unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn three_arms_make_one_object_welded_where_each_tool_starts() {
+    let scenario = load(THREE);
+    let p = physics(&scenario);
+    assert_eq!(p.arms.len(), 3);
+    let plant = PhysicsPlant::new(&scenario, p).unwrap();
+    let model = plant.model();
+    let data = MjData::new(Arc::new(
+        MjModel::from_xml_string(&mjcf::generate(&MjcfInput {
+            rig: &scenario.rig,
+            master: scenario.master,
+            physics: p,
+            initial: &scenario.initial_joints,
+            gains: &vec![ServoGains { kp: 1.0, kd: 1.0 }; scenario.rig.dof()],
+        }))
+        .unwrap(),
+    ));
+    let mut data = data;
+    let qpos: Vec<usize> = dualarm_sim::sim::mujoco::plant::joint_names(&scenario.rig)
+        .iter()
+        .map(|n| {
+            let j = model.name_to_id(MjtObjBase::mjOBJ_JOINT, n).unwrap();
+            model.jnt_qposadr()[j] as usize
+        })
+        .collect();
+    for (&a, &q) in qpos.iter().zip(&scenario.initial_joints) {
+        data.qpos_mut()[a] = q;
+    }
+    data.forward();
+    let site = |name: &str| {
+        let s = model.name_to_id(MjtObjBase::mjOBJ_SITE, name).unwrap();
+        world_pose(&data, None, Some(s))
+    };
+    let mut centroid = Vector3::zeros();
+    for (i, name) in scenario.rig.names().iter().enumerate() {
+        let (p_tool, r_tool) = site(&format!("{name}_tool"));
+        let (p_grasp, r_grasp) = site(&format!("object_grasp_{name}"));
+        assert!((p_tool - p_grasp).norm() < 1e-9 && (r_tool - r_grasp).abs().max() < 1e-9);
+        let ours = mjcf::world_from_tool(
+            &scenario.rig.arms()[i],
+            &scenario.initial_joints[scenario.rig.joints(i)],
+        );
+        assert!((p_tool - ours.translation.vector).norm() < 1e-9, "{name}");
+        centroid += p_tool / 3.0;
+    }
+    // The object's frame: at the grasps' centroid (its centre of mass), the master's orientation.
+    let object = model.name_to_id(MjtObjBase::mjOBJ_BODY, "object").unwrap();
+    let (origin, r) = world_pose(&data, Some(object), None);
+    let (_, r_master) = site("a_tool");
+    assert!((origin - centroid).norm() < 1e-9 && (r - r_master).abs().max() < 1e-9);
+    assert!((model.body_mass()[object] - p.object.mass_kg).abs() < 1e-12);
+    assert_eq!(model.body_ipos()[object], [0.0; 3]);
+}
+
+#[test]
+fn three_arms_at_rest_hold_the_weight_and_with_the_payload_set_each_carries_a_third() {
+    let scenario = with_payload_compensation(&load(THREE), false);
+    let p = physics(&scenario).clone();
+    let weight = p.object.mass_kg * p.gravity_m_s2;
+    let plant = settle(&scenario, 300);
+    let grasps = plant.grasp_wrenches_on_object();
+    assert_eq!(grasps.len(), 3);
+    let net: Vector3<f64> = grasps.iter().map(|g| g.force).sum();
+    assert!(
+        (net - Vector3::new(0.0, 0.0, weight)).norm() < 1e-3 * weight,
+        "the grasps hold {net:?}, the object weighs {weight} N"
+    );
+    assert_eq!(plant.warnings(), 0);
+    let scenario = with_payload_compensation(&load(THREE), true);
+    let plant = settle(&scenario, 300);
+    for g in plant.grasp_wrenches_on_object() {
+        assert!((g.force.z - weight / 3.0).abs() < 0.02 * weight, "{g:?}");
+    }
+    let w = plant.internal_wrench();
+    assert!(
+        w.force_n < 0.02 * weight && w.torque_nm < 0.01 * weight,
+        "{w:?}"
+    );
+    assert_eq!(plant.warnings(), 0);
+}
+
+/// The shipped three-arm cell under physics: the relative poses kept and the object barely loaded.
+///
+/// The bounds, with their reasons: the relative position error stays under 0.5 mm (measured
+/// 0.10 mm; the two-arm cases give 0.14 mm): what is left is the welds' give, the servos' lag, one
+/// period of delay and the sensor noise, which level 1 keeps correcting; a weld away from its tool,
+/// a grasp missing or a wrong weight share would take it to millimetres. The object's internal force
+/// stays under 10 N and its RMS under 3 N (measured 3.7 N and 1.5 N, for an object of 5.9 N): with
+/// three servos of 100 rad/s (each about 4·10⁴ N/m stiff at the tool) a tenth of a millimetre of
+/// disagreement between the tools is a few newtons.
+///
+/// The same cell under independent controllers (`coordination = "independent"`) gives the same
+/// figures to 0.1 %: three identical arms with identical servos track their own world paths alike,
+/// so nothing separates them here (in Case B the Jaco's joint-limit avoidance does); that run is
+/// not repeated in this test.
+#[test]
+fn three_lwr_under_physics_keep_the_relative_poses_and_barely_load_the_object() {
+    let summary = run(&load(THREE));
+    let p = summary.physics.as_ref().unwrap();
+    assert_eq!(p.physics_warnings, 0);
+    assert!(
+        summary.max_relative_position_error_m < 5e-4,
+        "{}",
+        summary.max_relative_position_error_m
+    );
+    let held: Vec<&str> = summary
+        .relative_tasks
+        .iter()
+        .map(|r| r.arm.as_str())
+        .collect();
+    assert_eq!(held, ["b", "c"]);
+    for r in &summary.relative_tasks {
+        assert!(r.max_position_error_m < 5e-4, "{r:?}");
+    }
+    assert!(
+        summary.max_path_error_m < 1e-3,
+        "{}",
+        summary.max_path_error_m
+    );
+    let w = &p.internal_wrench;
+    assert!(
+        w.max_internal_force_n < 10.0 && w.rms_internal_force_n < 3.0,
+        "{w:?}"
+    );
+    assert!(
+        w.max_internal_force_n > 0.0 && w.max_internal_torque_nm < 1.0,
+        "{w:?}"
+    );
+    // Each arm's grasp has its own figures; the object's maximum is the largest of theirs.
+    let arms: Vec<&str> = p
+        .internal_wrench_arms
+        .iter()
+        .map(|a| a.arm.as_str())
+        .collect();
+    assert_eq!(arms, ["a", "b", "c"]);
+    let largest = p
+        .internal_wrench_arms
+        .iter()
+        .map(|a| a.internal_wrench.max_internal_force_n)
+        .fold(0.0, f64::max);
+    assert_eq!(largest, w.max_internal_force_n);
+}
+
+#[test]
+fn a_physics_scenario_names_the_arm_without_dynamics_the_stray_table_and_the_lone_arm() {
+    let text = std::fs::read_to_string(scenarios_dir().join(THREE)).unwrap();
+    let path = scenarios_dir().join("bad.toml");
+    let c = "[robot.c]\ndynamics = \"../../models/dynamics/lwr4plus.toml\"\n";
+    assert!(text.contains(c));
+    let missing = text.replace(c, "[robot.c]\n");
+    let e = Scenario::parse(&missing, &path).unwrap_err();
+    assert_eq!(e.key(), Some("robot.c.dynamics"), "{e}");
+    assert!(e.to_string().contains("masses"), "{e}");
+    // No [robot.c] at all: the same key.
+    let start = text.find("[robot.c]").unwrap();
+    let end = start + text[start..].find("[robot.object]").unwrap();
+    let absent = format!("{}{}", &text[..start], &text[end..]);
+    let e = Scenario::parse(&absent, &path).unwrap_err();
+    assert_eq!(e.key(), Some("robot.c.dynamics"), "{e}");
+    // A table for an arm the scenario does not have.
+    let stray = text.replace("[robot.c]", "[robot.d]");
+    let e = Scenario::parse(&stray, &path).unwrap_err();
+    assert_eq!(e.key(), Some("robot.d"), "{e}");
+    assert!(e.to_string().contains("no arm 'd'"), "{e}");
+    // One arm: the object needs two hands.
+    let a_only = std::fs::read_to_string(scenarios_dir().join("caseA.toml")).unwrap();
+    let start = a_only.find("[arms.b]").unwrap();
+    let end = start + a_only[start..].find("[relative]").unwrap();
+    let lone = format!("{}{}", &a_only[..start], &a_only[end..]);
+    let e = Scenario::parse(&lone, &path).unwrap_err();
+    assert_eq!(e.key(), Some("arms"), "{e}");
+    assert!(e.to_string().contains("at least two arms"), "{e}");
+}
+
+#[test]
+fn a_three_arm_physics_log_has_each_arm_s_internal_wrench_columns() {
+    let scenario = load(THREE);
+    let header = dualarm_sim::sim::log::header(&scenario);
+    let columns: Vec<&str> = header.trim_end().split(',').collect();
+    let tail: Vec<String> = std::iter::once(String::new())
+        .chain(["a", "b", "c"].iter().map(|a| format!("_{a}")))
+        .flat_map(|arm| {
+            let n = ["force", "axial", "shear"].map(|q| format!("int_{q}{arm}_n"));
+            let nm = ["torque", "twist", "bending"].map(|q| format!("int_{q}{arm}_nm"));
+            n.into_iter().chain(nm)
+        })
+        .collect();
+    assert_eq!(&columns[columns.len() - 24..], tail.as_slice());
+    let mut sim = dualarm_sim::sim::Simulation::new(&scenario).unwrap();
+    let mut log = dualarm_sim::sim::CsvLog::new(Vec::new(), &scenario).unwrap();
+    for _ in 0..20 {
+        sim.step().unwrap();
+        log.write_row(&sim).unwrap();
+    }
+    let text = String::from_utf8(log.into_inner()).unwrap();
+    for line in text.lines().skip(1) {
+        let cells: Vec<f64> = line.split(',').map(|c| c.parse().unwrap()).collect();
+        assert_eq!(cells.len(), columns.len(), "{line}");
+        // The object's internal force is the largest of the grasps'.
+        let at = |name: &str| cells[columns.iter().position(|c| *c == name).unwrap()];
+        let largest = ["a", "b", "c"]
+            .iter()
+            .map(|a| at(&format!("int_force_{a}_n")))
+            .fold(0.0, f64::max);
+        assert_eq!(at("int_force_n"), largest);
+    }
+}
+
 fn check(file: &str, id: &str) {
     check_claim(&scenarios_dir().join(file), id);
 }
@@ -389,6 +605,7 @@ claims! {
     case_b_mujoco_independent_q_a3_kept => "caseB_independent.toml",
     case_b_mujoco_independent_physics_sound => "caseB_independent.toml",
     case_b_mujoco_independent_loads_the_bar_more => "caseB_independent.toml",
+    three_lwr_mujoco_physics_sound => "three_lwr_circle.toml",
 }
 
 #[test]
@@ -400,7 +617,7 @@ fn every_checked_mujoco_claim_has_a_test_and_no_report_has_one() {
         .filter(|p| p.extension().is_some_and(|e| e == "toml"))
         .collect();
     files.sort();
-    assert_eq!(files.len(), 5, "{files:?}");
+    assert_eq!(files.len(), 6, "{files:?}");
     for path in files {
         let file = path.file_name().unwrap().to_str().unwrap().to_string();
         for e in Scenario::load(&path).unwrap().expectations {
