@@ -537,6 +537,11 @@ fn a_physics_scenario_names_the_arm_without_dynamics_the_stray_table_and_the_lon
     let e = Scenario::parse(&lone, &path).unwrap_err();
     assert_eq!(e.key(), Some("arms"), "{e}");
     assert!(e.to_string().contains("at least two arms"), "{e}");
+    // An arm named after one of the model's own keys: its [robot.weld] would be the welds'.
+    let weld = a_only.replace("[arms.b]", "[arms.weld]");
+    let e = Scenario::parse(&weld, &path).unwrap_err();
+    assert_eq!(e.key(), Some("arms.weld"), "{e}");
+    assert!(e.to_string().contains("rename the arm"), "{e}");
 }
 
 #[test]
