@@ -700,7 +700,8 @@ pub fn velocity_comparison(smooth: (&str, &RunLog), binary: (&str, &RunLog)) -> 
 
 /// Soft against hard joint bounds: for each limited joint its margin to the nearer limit over time,
 /// `min(q − q_Lmin, q_Lmax − q)` (negative past a limit), in both runs on one panel, then arm A's
-/// path error in both runs (the report's comparison; issue: hard joint bounds). The limits are the
+/// path error in both runs, then (when the hard run's log has them) each level's scale factor of
+/// the hard run over time (the report's comparison; issue: hard joint bounds). The limits are the
 /// hard run's summary's `joint_limits` (the soft run has the same entries).
 pub fn soft_hard_comparison(
     soft: (&str, &RunLog),
@@ -780,11 +781,40 @@ pub fn soft_hard_comparison(
         });
     }
     panels.push(panel);
+    // The hard run's scale factors over time, from its log's `level<i>_scale` columns.
+    let scales: Vec<(usize, &[f64])> = (1..)
+        .map_while(|i| hard_log.column(&format!("level{i}_scale")).map(|c| (i, c)))
+        .collect();
+    let with_scales = !scales.is_empty();
+    if with_scales {
+        let mut panel = Panel {
+            title: format!("{hard_name}: each level's scale factor (1: met inside the box)"),
+            x_label: "time (s)".into(),
+            y_label: "scale factor".into(),
+            x_tight: true,
+            y_range: Some((0.0, 1.05)),
+            ..Panel::default()
+        };
+        for (i, column) in scales {
+            panel.series.push(Series::line(
+                format!("level{i}_scale"),
+                format!("level {i}"),
+                thin_series(hard_log.time(), column, MAX_POINTS),
+                PALETTE[(i - 1) % PALETTE.len()],
+            ));
+        }
+        panels.push(panel);
+    }
     Ok(Figure {
         stem: format!("soft_hard_{hard_name}"),
         title: format!(
-            "Soft ({}) against hard ({hard_name}) joint bounds: joint margins and path error",
-            soft.0
+            "Soft ({}) against hard ({hard_name}) joint bounds: joint margins, path error{}",
+            soft.0,
+            if with_scales {
+                " and scale factors"
+            } else {
+                ""
+            }
         ),
         columns: panels.len().min(2),
         panel_size: (800, 520),

@@ -584,6 +584,21 @@ fn make_hard(dir: &Path) {
     ]);
     s["joint_limits"][0]["min_margin_rad"] = 0.0125.into();
     std::fs::write(&path, serde_json::to_string_pretty(&s).unwrap()).unwrap();
+    // The log's columns of a hard-bounds run: SNS active in the second half, level 2 scaled there.
+    let log = dir.join("log.csv");
+    let text = std::fs::read_to_string(&log).unwrap();
+    let rows = text.lines().count() - 1;
+    let mut out = String::new();
+    for (i, line) in text.lines().enumerate() {
+        out.push_str(line);
+        out.push_str(match i {
+            0 => ",bounds_active,at_edge,level1_scale,level2_scale",
+            i if i > rows / 2 => ",1,1,1,0.625",
+            _ => ",0,0,1,1",
+        });
+        out.push('\n');
+    }
+    std::fs::write(&log, out).unwrap();
 }
 
 #[test]
@@ -658,6 +673,8 @@ fn the_report_compares_each_case_with_its_hard_bounds_twin_and_skips_a_lone_one(
         "margin_hard_qb1",
         "path_err_soft",
         "path_err_hard",
+        "level1_scale",
+        "level2_scale",
     ] {
         assert!(
             figure.contains(&format!("data-series=\"{series}\"")),

@@ -19,7 +19,12 @@
 //! * `critical`: 1 when some limited joint is past its threshold, else 0;
 //! * physics runs only (`[robot] model = "mujoco"`), [`INTERNAL_COLUMNS`]: the internal wrench on
 //!   the held object at the step ([`crate::sim::wrench`]): `int_force_n`, `int_axial_n` (> 0
-//!   stretch), `int_shear_n`, `int_torque_nm`, `int_twist_nm`, `int_bending_nm`.
+//!   stretch), `int_shear_n`, `int_torque_nm`, `int_twist_nm`, `int_bending_nm`;
+//! * with hard joint bounds only (`controller.hard_bounds`), last: `bounds_active` (1 when the
+//!   command without bounds left the box, so that saturation in the null space ran), `at_edge` (the
+//!   number of joints at an edge of the box in the command sent) and `level<i>_scale` for every
+//!   level i from 1 (its scale factor: 1 when the level is met inside the box, less when it was
+//!   scaled; 0 in a failed step, whose command is zero). The paper's cases run without hard bounds: their logs are unchanged.
 //!
 //! Numbers are written in the shortest form that reads back to the same `f64`. A row is built in a
 //! reused buffer and written with one call: no allocation per row once the buffer has grown.
@@ -28,6 +33,7 @@ use std::io::{self, Write};
 
 use crate::scenario::{ExtraTaskKind, Scenario};
 use crate::sim::Simulation;
+use dualarm::controller::StepOutcome;
 
 /// The columns after the per-joint ones for the paper's two arms (master `a`, held `b`), in order
 /// (see the module docs).
@@ -152,6 +158,19 @@ impl<W: Write> CsvLog<W> {
             // `push` ends each number with a comma: drop the last.
             self.row.pop();
         }
+        if scenario.controller.bounds.is_some() {
+            let status = &record.status;
+            self.row.push(b',');
+            self.push(if status.bounds.active { 1.0 } else { 0.0 });
+            self.push(status.bounds.at_edge as f64);
+            // Every level has its column; a failed step (zero command) did nothing of any.
+            let failed = status.outcome != StepOutcome::Ok;
+            for i in 0..2 + scenario.controller.lower_levels.len() {
+                let scale = status.levels().get(i).map_or(0.0, |l| l.scale);
+                self.push(if failed { 0.0 } else { scale });
+            }
+            self.row.pop();
+        }
         self.row.push(b'\n');
         self.out.write_all(&self.row)
     }
@@ -213,6 +232,11 @@ pub fn header(scenario: &Scenario) -> String {
     cols.push("critical".into());
     if let crate::scenario::RobotResponse::Mujoco(_) = scenario.response {
         cols.extend(INTERNAL_COLUMNS.iter().map(|c| c.to_string()));
+    }
+    if scenario.controller.bounds.is_some() {
+        cols.extend(["bounds_active".to_string(), "at_edge".to_string()]);
+        let levels = 2 + scenario.controller.lower_levels.len();
+        cols.extend((1..=levels).map(|i| format!("level{i}_scale")));
     }
     let mut line = cols.join(",");
     line.push('\n');

@@ -132,6 +132,77 @@ fn the_summary_says_how_far_a_bound_was_crossed_and_how_long_the_bounds_acted() 
     assert!(dualarm_sim::scenario::Metric::parse("level_0_min_scale").is_none());
 }
 
+/// A run's log and summary.
+fn logged_run(scenario: &Scenario) -> (Vec<String>, Vec<Vec<f64>>, dualarm_sim::sim::Summary) {
+    let mut bytes = Vec::new();
+    let summary = {
+        let mut log = dualarm_sim::sim::CsvLog::new(&mut bytes, scenario).unwrap();
+        let mut sim = dualarm_sim::sim::Simulation::new(scenario).unwrap();
+        sim.run(Some(&mut log), &mut |_, _| {}).unwrap();
+        sim.summary()
+    };
+    let text = String::from_utf8(bytes).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<String> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|v| v.parse::<f64>().unwrap()).collect())
+        .collect();
+    (header, rows, summary)
+}
+
+/// With hard bounds the log says, step by step, whether SNS ran, how many joints sat at an edge and
+/// each level's scale; the summary's time saturated and per-level minimum scales are those of the
+/// log's columns. Without hard bounds the columns are absent.
+#[test]
+fn the_log_has_the_bounds_columns_of_every_step_and_they_agree_with_the_summary() {
+    let text = base()
+        .replace("velocity = [0.01, 0.0]", "velocity = [0.3, 0.0]")
+        .replacen(
+            "lower = -1.7\nupper = 3.14\nband = 0.2\ngain = 20.0",
+            "lower = 1.15\nupper = 1.25\nband = 0.01\ngain = 0.0",
+            1,
+        );
+    let hard = parse(&text);
+    let soft = parse(&with_controller(&text, "hard_bounds = false"));
+    let (soft_header, ..) = logged_run(&soft);
+    for column in ["bounds_active", "at_edge", "level1_scale"] {
+        assert!(!soft_header.iter().any(|c| c == column), "{column}");
+    }
+    let (header, rows, summary) = logged_run(&hard);
+    let index = |name: &str| {
+        header
+            .iter()
+            .position(|c| c == name)
+            .unwrap_or_else(|| panic!("no column {name} in {header:?}"))
+    };
+    let levels = summary.levels.len();
+    assert_eq!(header.last().unwrap(), &format!("level{levels}_scale"));
+    let (active, at_edge) = (index("bounds_active"), index("at_edge"));
+    assert!(rows.iter().all(|r| r.len() == header.len()));
+    // The log has every step (the test base logs each one), the first being the initial state.
+    let dt = hard.period_s;
+    let active_steps = rows.iter().filter(|r| r[active] == 1.0).count();
+    assert!(rows.iter().all(|r| r[active] == 0.0 || r[active] == 1.0));
+    assert!(active_steps > 0);
+    assert!(
+        (active_steps as f64 * dt - summary.time_saturated_s).abs() < 1e-9,
+        "{active_steps} steps of {dt} s against {} s",
+        summary.time_saturated_s
+    );
+    assert!(rows.iter().any(|r| r[at_edge] >= 1.0));
+    for level in 1..=levels {
+        let column = index(&format!("level{level}_scale"));
+        assert!(rows.iter().all(|r| (0.0..=1.0).contains(&r[column])));
+        let min = rows.iter().map(|r| r[column]).fold(1.0, f64::min);
+        assert_eq!(min, summary.levels[level - 1].min_scale, "level {level}");
+    }
+}
+
 #[test]
 fn case_three_with_hard_bounds_keeps_q_b1_where_the_soft_case_crosses_it() {
     let run = |file: &str| {
