@@ -489,8 +489,11 @@ fn a_physics_run_writes_the_internal_wrench_columns_and_keys() {
     );
     assert!(o.status.success(), "{}", stderr(&o));
     let log = std::fs::read_to_string(out.join("log.csv")).unwrap();
+    // The internal wrench after `critical`, then (Case A keeps hard bounds by default) the
+    // bounds' columns.
     assert!(log.lines().next().unwrap().ends_with(
-        ",critical,int_force_n,int_axial_n,int_shear_n,int_torque_nm,int_twist_nm,int_bending_nm"
+        ",critical,int_force_n,int_axial_n,int_shear_n,int_torque_nm,int_twist_nm,int_bending_nm,\
+         bounds_active,at_edge,level1_scale,level2_scale"
     ));
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();

@@ -322,8 +322,14 @@ fn the_physics_log_adds_the_internal_wrench_columns() {
     let scenario = load("caseA.toml");
     let header = dualarm_sim::sim::log::header(&scenario);
     let columns: Vec<&str> = header.trim_end().split(',').collect();
+    // After `critical` the internal wrench, then (Case A keeps hard bounds) the bounds' columns.
+    let at = columns.iter().position(|c| *c == "critical").unwrap();
     assert_eq!(
-        &columns[columns.len() - 7..],
+        &columns[at + 7..],
+        &["bounds_active", "at_edge", "level1_scale", "level2_scale"]
+    );
+    assert_eq!(
+        &columns[at..at + 7],
         &[
             "critical",
             "int_force_n",
@@ -557,7 +563,9 @@ fn a_three_arm_physics_log_has_each_arm_s_internal_wrench_columns() {
             n.into_iter().chain(nm)
         })
         .collect();
-    assert_eq!(&columns[columns.len() - 24..], tail.as_slice());
+    // After `critical`: the object's six, then each arm's (the bounds' columns follow).
+    let at = columns.iter().position(|c| *c == "critical").unwrap();
+    assert_eq!(&columns[at + 1..at + 25], tail.as_slice());
     let mut sim = dualarm_sim::sim::Simulation::new(&scenario).unwrap();
     let mut log = dualarm_sim::sim::CsvLog::new(Vec::new(), &scenario).unwrap();
     for _ in 0..20 {
