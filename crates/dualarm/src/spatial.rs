@@ -148,7 +148,7 @@ impl OrientationError {
     }
 
     /// The error of `actual` towards `desired` (both in the same frame F; rad, in F).
-    #[inline]
+    #[inline(always)]
     pub fn of(self, desired: &Rotation3<f64>, actual: &Rotation3<f64>) -> Vector3<f64> {
         match self {
             OrientationError::Log => orientation_error(desired, actual),
@@ -160,7 +160,7 @@ impl OrientationError {
 /// The first-order orientation error `½·Σᵢ rᵢ × r_dᵢ` ([`OrientationError::Cross`]) between a
 /// desired rotation `R_d` (columns `r_dᵢ`) and an actual rotation `R` (columns `rᵢ`), both expressed
 /// in the same frame F; the result is expressed in F. For `R_d = exp([θ·a]×)·R` it is `sin θ·a`.
-#[inline]
+#[inline(never)]
 pub fn cross_orientation_error(desired: &Rotation3<f64>, actual: &Rotation3<f64>) -> Vector3<f64> {
     let (r, d) = (actual.matrix(), desired.matrix());
     (r.column(0).cross(&d.column(0))

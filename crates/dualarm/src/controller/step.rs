@@ -869,10 +869,17 @@ impl LimitState {
     /// `q̇⁺ = H·W·(q_T − q)` per limited joint (eq. 13-15), split into the promoted arms' part and
     /// the others'.
     fn repulsion(&mut self, rig: &Rig, q: &[f64], status: &mut StepStatus) {
+        let (activation, target) = (self.activation, self.target);
         for (i, limit) in self.limits.iter().enumerate() {
             match limit {
                 Some(limit) => {
-                    let rep = limit.repulsion_towards(q[i], self.activation, self.target);
+                    // The paper's target (the default) by eq. (13)'s own function.
+                    let rep = match target {
+                        RepulsionTarget::Threshold => limit.repulsion(q[i], activation),
+                        RepulsionTarget::Centre => {
+                            limit.repulsion_towards(q[i], activation, target)
+                        }
+                    };
                     self.weights[i] = rep.weight;
                     self.repulsive[i] = rep.velocity;
                     status.critical_joints += rep.critical as usize;
