@@ -156,14 +156,7 @@ impl<W: Write> CsvLog<W> {
                 &[]
             };
             for w in std::iter::once(w).chain(per_arm) {
-                for v in [
-                    w.force_n,
-                    w.axial_n,
-                    w.shear_n,
-                    w.torque_nm,
-                    w.twist_nm,
-                    w.bending_nm,
-                ] {
+                for v in w.values() {
                     self.push(v);
                 }
             }

@@ -61,6 +61,22 @@ pub struct InternalWrench {
     pub bending_nm: f64,
 }
 
+impl InternalWrench {
+    /// The six numbers in the order of the log's columns
+    /// ([`INTERNAL_COLUMNS`](crate::sim::log::INTERNAL_COLUMNS)): force, axial, shear, torque,
+    /// twist, bending.
+    pub fn values(&self) -> [f64; 6] {
+        [
+            self.force_n,
+            self.axial_n,
+            self.shear_n,
+            self.torque_nm,
+            self.twist_nm,
+            self.bending_nm,
+        ]
+    }
+}
+
 /// One grasp's wrench on the object: force and moment about its own grasp point (world frame).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct GraspWrench {
@@ -279,21 +295,10 @@ mod tests {
         }
     }
 
-    fn fields(w: &InternalWrench) -> [f64; 6] {
-        [
-            w.force_n,
-            w.axial_n,
-            w.shear_n,
-            w.torque_nm,
-            w.twist_nm,
-            w.bending_nm,
-        ]
-    }
-
     fn near(a: &InternalWrench, b: &InternalWrench) -> bool {
-        fields(a)
+        a.values()
             .iter()
-            .zip(fields(b))
+            .zip(b.values())
             .all(|(x, y)| (x - y).abs() < 1e-12)
     }
 
@@ -518,7 +523,7 @@ mod tests {
             let expect = two_grasp_reference(&w[0], &w[1]);
             let out = internal(&w);
             for got in out.grasps().iter().chain([out.object()]) {
-                for (x, y) in fields(got).iter().zip(fields(&expect)) {
+                for (x, y) in got.values().iter().zip(expect.values()) {
                     assert!(
                         (x - y).abs() <= 1e-12 * (1.0 + y.abs()),
                         "{got:?} vs {expect:?}"
