@@ -62,15 +62,24 @@ python3 - "$log" <<'PY'
 import re, statistics, sys
 units = {"ps": 1e-6, "ns": 1e-3, "µs": 1.0, "us": 1.0, "ms": 1e3, "s": 1e6}
 rows = {}
+# Nested benchmarks (groups, arguments) are named by their path in divan's tree: each level of
+# the tree indents the name by three characters.
+path = []
 for line in open(sys.argv[1], encoding="utf-8"):
     side, _, rest = line.partition(" ")
-    cells = rest.split("│")
+    m = re.match(r"([\s│├╰─]*)([A-Za-z_0-9]+)(\s.*)", rest.rstrip("\n"))
+    if not m:
+        continue
+    # After the name: fastest │ slowest │ median │ mean │ samples │ iters.
+    cells = m.group(3).split("│")
     if len(cells) < 4:
         continue
-    m = re.match(r"\s*[├╰─\s]*([A-Za-z_0-9]+)\s", cells[0])
+    depth = len(m.group(1)) // 3
+    path = path[:depth] + [m.group(2)]
     v = re.match(r"\s*([0-9.]+)\s*(ps|ns|µs|us|ms|s)\s*$", cells[2])
-    if m and v:
-        rows.setdefault(m.group(1), {"old": [], "new": []})[side].append(float(v.group(1)) * units[v.group(2)])
+    if v and depth > 0:
+        name = "/".join(path[1:])
+        rows.setdefault(name, {"old": [], "new": []})[side].append(float(v.group(1)) * units[v.group(2)])
 print(f"{'benchmark':40} {'old µs':>9} {'new µs':>9} {'new/old':>8}   (median of the rounds' medians)")
 for name, sides in rows.items():
     if sides["old"] and sides["new"]:
