@@ -9,16 +9,28 @@ use std::time::{Duration, Instant};
 
 use crate::run_cli::{dualarm, small_scenario, stderr, CLAIM};
 
-/// Every file under `dir`, by its path relative to `dir`, with its bytes.
+/// Every file under `dir`, by its path relative to `dir`, with its bytes. While a run is writing
+/// (the polls of [`kill_when`]) a file or directory listed may be gone (renamed, swapped, removed)
+/// before it is read: it is left out, as if listed a moment later.
 fn snapshot(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
     fn walk(root: &Path, dir: &Path, out: &mut BTreeMap<PathBuf, Vec<u8>>) {
-        for entry in std::fs::read_dir(dir).unwrap() {
+        let gone = |e: &std::io::Error| e.kind() == std::io::ErrorKind::NotFound;
+        let entries = match std::fs::read_dir(dir) {
+            Err(e) if gone(&e) => return,
+            entries => entries.unwrap(),
+        };
+        for entry in entries {
             let path = entry.unwrap().path();
             if path.is_dir() {
                 walk(root, &path, out);
             } else {
-                let bytes = std::fs::read(&path).unwrap();
-                out.insert(path.strip_prefix(root).unwrap().to_path_buf(), bytes);
+                match std::fs::read(&path) {
+                    Err(e) if gone(&e) => {}
+                    bytes => {
+                        let bytes = bytes.unwrap();
+                        out.insert(path.strip_prefix(root).unwrap().to_path_buf(), bytes);
+                    }
+                }
             }
         }
     }
