@@ -94,17 +94,21 @@ fn speed_and_acceleration_bounds_without_hard_bounds_are_refused_by_name() {
     assert!(e.to_string().contains("hard_bound"), "{e}");
 }
 
-#[test]
-fn the_summary_says_how_far_a_bound_was_crossed_and_how_long_the_bounds_acted() {
-    // A faster line and a tight limit around q_A2's start (1.2 rad) without repulsion: the soft
-    // run crosses it.
-    let text = base()
+/// The test base with a faster line and a tight limit around q_A2's start (1.2 rad), without
+/// repulsion: a soft run crosses it, a hard one is held at it.
+fn crossing() -> String {
+    base()
         .replace("velocity = [0.01, 0.0]", "velocity = [0.3, 0.0]")
         .replacen(
             "lower = -1.7\nupper = 3.14\nband = 0.2\ngain = 20.0",
             "lower = 1.15\nupper = 1.25\nband = 0.01\ngain = 0.0",
             1,
-        );
+        )
+}
+
+#[test]
+fn the_summary_says_how_far_a_bound_was_crossed_and_how_long_the_bounds_acted() {
+    let text = crossing();
     let soft = run_summary(&parse(&with_controller(&text, "hard_bounds = false"))).unwrap();
     let hard = run_summary(&parse(&text)).unwrap();
     assert!(!soft.hard_bounds && hard.hard_bounds);
@@ -160,13 +164,7 @@ fn logged_run(scenario: &Scenario) -> (Vec<String>, Vec<Vec<f64>>, dualarm_sim::
 /// log's columns. Without hard bounds the columns are absent.
 #[test]
 fn the_log_has_the_bounds_columns_of_every_step_and_they_agree_with_the_summary() {
-    let text = base()
-        .replace("velocity = [0.01, 0.0]", "velocity = [0.3, 0.0]")
-        .replacen(
-            "lower = -1.7\nupper = 3.14\nband = 0.2\ngain = 20.0",
-            "lower = 1.15\nupper = 1.25\nband = 0.01\ngain = 0.0",
-            1,
-        );
+    let text = crossing();
     let hard = parse(&text);
     let soft = parse(&with_controller(&text, "hard_bounds = false"));
     let (soft_header, ..) = logged_run(&soft);

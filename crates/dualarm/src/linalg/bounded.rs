@@ -427,18 +427,26 @@ impl BoundedSolver {
         if self.task_gram_ready {
             return;
         }
+        self.write_gram(self.kept, self.task_shift);
+        self.task_gram_ready = true;
+    }
+
+    /// The KKT matrix's task block: the Gram matrix of the first `m` task rows plus `shift·I`.
+    fn write_gram(&mut self, m: usize, shift: f64) {
         let (n, cap) = (self.n, self.cap);
-        for i in 0..self.kept {
+        for i in 0..m {
             let row_i = &self.rows[i * n..(i + 1) * n];
-            for j in i..self.kept {
+            for j in i..m {
                 let row_j = &self.rows[j * n..(j + 1) * n];
-                let s: f64 = row_i.iter().zip(row_j).map(|(a, b)| a * b).sum();
+                let mut s = 0.0;
+                for (a, b) in row_i.iter().zip(row_j) {
+                    s += a * b;
+                }
                 self.kkt[i * cap + j] = s;
                 self.kkt[j * cap + i] = s;
             }
-            self.kkt[i * cap + i] += self.task_shift;
+            self.kkt[i * cap + i] += shift;
         }
-        self.task_gram_ready = true;
     }
 
     /// The task block factored here (no factor to borrow): the Gram matrix of the selected rows
@@ -475,19 +483,7 @@ impl BoundedSolver {
             TaskBlock::Exact(rtol) => (0.0, rtol),
         };
         // Gram of the rows, then pivoted Cholesky (rows swapped in place as pivots are chosen).
-        for i in 0..m {
-            let row_i = &self.rows[i * n..(i + 1) * n];
-            for j in i..m {
-                let row_j = &self.rows[j * n..(j + 1) * n];
-                let mut s = 0.0;
-                for (a, b) in row_i.iter().zip(row_j) {
-                    s += a * b;
-                }
-                self.kkt[i * cap + j] = s;
-                self.kkt[j * cap + i] = s;
-            }
-            self.kkt[i * cap + i] += shift;
-        }
+        self.write_gram(m, shift);
         let largest = (0..m).fold(0.0f64, |a, i| a.max(self.kkt[i * cap + i]));
         let floor = (tolerance * tolerance * largest).max(1e-300);
         // Diagonal pivoting on the Schur complements, held in `factor` as it is built.

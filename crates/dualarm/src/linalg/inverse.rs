@@ -733,10 +733,25 @@ impl RowInverse {
         if !self.valid {
             return;
         }
-        let mut y = multiply(j, self.rows, x);
+        self.project_over(j, 0..j.ncols().min(x.len()), x);
+    }
+
+    /// The body of [`RowInverse::project`] over the columns `columns` only (a valid factor,
+    /// `columns` inside `j` and `x`): `y = J·x` over them, `y ← G⁻¹y`, `x −= Jᵀy` over them.
+    #[inline]
+    fn project_over(&self, j: &Matrix6xX<f64>, columns: std::ops::Range<usize>, x: &mut [f64]) {
+        let mut y = Vector6::zeros();
+        for c in columns.clone() {
+            y += j.column(c) * x[c];
+        }
+        for r in 0..6 {
+            if !self.rows.contains_row(r) {
+                y[r] = 0.0;
+            }
+        }
         self.solve_gram(&mut y);
-        for (c, o) in x.iter_mut().enumerate().take(j.ncols()) {
-            *o -= j.column(c).dot(&y);
+        for c in columns {
+            x[c] -= j.column(c).dot(&y);
         }
     }
 
@@ -825,19 +840,7 @@ impl RowInverse {
             self.project(j, x);
             return;
         }
-        let mut y = Vector6::zeros();
-        for c in columns.clone() {
-            y += j.column(c) * x[c];
-        }
-        for r in 0..6 {
-            if !self.rows.contains_row(r) {
-                y[r] = 0.0;
-            }
-        }
-        self.solve_gram(&mut y);
-        for c in columns {
-            x[c] -= j.column(c).dot(&y);
-        }
+        self.project_over(j, columns, x);
     }
 
     /// [`RowInverse::project_rows`] when every column of `j` outside `columns` is zero, as
