@@ -19,18 +19,8 @@ impl Builder<'_> {
         dir: &Path,
         period_s: f64,
     ) -> Result<PhysicsResponse> {
-        // The scenario has at least two arms (checked at `arms`); say so again here, since the
-        // object needs two hands.
-        if rig.arm_count() < 2 {
-            return Err(self.invalid(
-                "robot.model",
-                format!(
-                    "the physics model holds one object in two or more hands, the scenario has \
-                     {} arm(s)",
-                    rig.arm_count()
-                ),
-            ));
-        }
+        // The scenario has at least two arms: `arms` refuses fewer (the lone-arm test of
+        // tests/sim/mujoco.rs), so the object always has two or more hands here.
         if let Some(name) = rig
             .names()
             .iter()

@@ -129,10 +129,8 @@ impl PhysicsPlant {
         let n = rig.dof();
         let arms = rig.arm_count();
         let joints: Vec<std::ops::Range<usize>> = (0..arms).map(|i| rig.joints(i)).collect();
-        // The arm of each stacked joint.
-        let arm_of: Vec<usize> = (0..n)
-            .map(|j| joints.iter().position(|r| r.contains(&j)).unwrap_or(0))
-            .collect();
+        // The arm of each stacked joint (every j < n has one) and its index there.
+        let arm_of = |j: usize| rig.arm_of_joint(j).unwrap_or((0, j));
         let names = joint_names(rig);
         let mut input = MjcfInput {
             rig,
@@ -153,7 +151,7 @@ impl PhysicsPlant {
             .map_err(|e| PhysicsError(format!("mass matrix: {e:?}")))?;
         let gains: Vec<ServoGains> = (0..n)
             .map(|i| {
-                let arm = &physics.arms[arm_of[i]];
+                let arm = &physics.arms[arm_of(i).0];
                 let (w, zeta) = (arm.servo_frequency_rad_s, arm.servo_damping_ratio);
                 let mii = m[dof_adr[i] * nv + dof_adr[i]];
                 ServoGains {
@@ -183,11 +181,14 @@ impl PhysicsPlant {
         let object_dof = model.jnt_dofadr()[object_joint] as usize;
         let per_joint = |f: &dyn Fn(&crate::scenario::physics::ArmPhysics, usize) -> f64| {
             (0..n)
-                .map(|j| f(&physics.arms[arm_of[j]], j - joints[arm_of[j]].start))
+                .map(|j| {
+                    let (arm, local) = arm_of(j);
+                    f(&physics.arms[arm], local)
+                })
                 .collect::<Vec<f64>>()
         };
         let delay: Vec<usize> = (0..n)
-            .map(|j| physics.arms[arm_of[j]].delay_periods)
+            .map(|j| physics.arms[arm_of(j).0].delay_periods)
             .collect();
         let rows = delay.iter().copied().max().unwrap_or(0) + 1;
         let noise_std = per_joint(&|a, _| a.noise_std);
