@@ -13,6 +13,8 @@ use nalgebra::{Matrix3, Vector3};
 use serde::de::{self, Deserializer, Visitor};
 use serde::Deserialize;
 
+pub mod names;
+
 use crate::scenario::schema::Gain;
 use dualarm::kinematics::KinematicsData;
 use dualarm::model::dh::XyzRpy;

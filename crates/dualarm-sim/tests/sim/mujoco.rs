@@ -550,6 +550,57 @@ fn a_physics_scenario_names_the_arm_without_dynamics_the_stray_table_and_the_lon
     assert!(e.to_string().contains("rename the arm"), "{e}");
 }
 
+/// Arms `a_tool` and `object_grasp_a` would give MuJoCo two sites named `object_grasp_a_tool` (the
+/// first's grasp site, the second's tool site): refused at load, naming the file, the later arm's
+/// table and its line, before MuJoCo is asked.
+#[test]
+fn a_physics_scenario_whose_arm_names_clash_in_mujoco_is_refused_at_load() {
+    let text = std::fs::read_to_string(scenarios_dir().join("caseA.toml")).unwrap();
+    let path = scenarios_dir().join("clash.toml");
+    let clash = text
+        .replace("[arms.a]", "[arms.a_tool]")
+        .replace("[arms.b]", "[arms.object_grasp_a]")
+        .replace("[robot.a]", "[robot.a_tool]")
+        .replace("[robot.b]", "[robot.object_grasp_a]");
+    let e = Scenario::parse(&clash, &path).unwrap_err();
+    assert_eq!(e.key(), Some("arms.object_grasp_a"), "{e}");
+    let line = 1 + clash[..clash.find("[arms.object_grasp_a]").unwrap()]
+        .matches('\n')
+        .count();
+    let message = e.to_string();
+    for part in [
+        path.to_str().unwrap(),
+        "'object_grasp_a_tool'",
+        "sites",
+        "rename one of the arms",
+        &format!("(line {line})"),
+    ] {
+        assert!(message.contains(part), "{part}: {message}");
+    }
+    // Other names than these two load (the same file, arms renamed apart) ...
+    let apart = clash.replace("object_grasp_a]", "object_grasp_b]");
+    let s = Scenario::parse(&apart, &path).unwrap_or_else(|e| panic!("{e}"));
+    // ... and MuJoCo itself refuses the model of the clashing names.
+    let arms = s.rig.arms();
+    let rig = dualarm::kinematics::Rig::new(vec![
+        ("a_tool".to_string(), arms[0].clone()),
+        ("object_grasp_a".to_string(), arms[1].clone()),
+    ])
+    .unwrap();
+    let xml = mjcf::generate(&MjcfInput {
+        rig: &rig,
+        master: s.master,
+        physics: physics(&s),
+        initial: &s.initial_joints,
+        gains: &vec![ServoGains { kp: 1.0, kd: 1.0 }; rig.dof()],
+    });
+    let refused = MjModel::from_xml_string(&xml).expect_err("MuJoCo refuses it");
+    assert!(
+        refused.to_string().contains("object_grasp_a_tool"),
+        "{refused}"
+    );
+}
+
 #[test]
 fn a_three_arm_physics_log_has_each_arm_s_internal_wrench_columns() {
     let scenario = load(THREE);

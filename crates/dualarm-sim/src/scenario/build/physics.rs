@@ -4,7 +4,8 @@ use std::path::Path;
 
 use super::{Builder, Result};
 use crate::scenario::physics::{
-    load_dynamics, ArmPhysics, ArmPhysicsFile, HeldObject, PhysicsFile, PhysicsResponse, Weld,
+    load_dynamics, names, ArmPhysics, ArmPhysicsFile, HeldObject, PhysicsFile, PhysicsResponse,
+    Weld,
 };
 use crate::scenario::{ranges, ScenarioError};
 use dualarm::kinematics::Rig;
@@ -32,6 +33,30 @@ impl Builder<'_> {
                     "under the physics model an arm cannot be named '{name}': [robot.{name}] is \
                      the model's own key ({}); rename the arm",
                     PhysicsFile::OWN_KEYS.join(", ")
+                ),
+            ));
+        }
+        // MuJoCo refuses a model with two elements of one kind of the same name.
+        let arms: Vec<(&str, usize)> = (0..rig.arm_count())
+            .map(|i| (rig.names()[i].as_str(), rig.joints(i).len()))
+            .collect();
+        let elements = names::elements(&arms);
+        if let Some((first, second)) = names::first_clash(&elements) {
+            let whose = |e: &names::Element| match e.arm {
+                Some(i) => format!("arm '{}''s {}", rig.names()[i], e.role),
+                None => e.role.clone(),
+            };
+            // Every element named after an arm belongs to one; report the later arm's table.
+            let arm = second.arm.or(first.arm).unwrap_or(0);
+            return Err(self.invalid(
+                format!("arms.{}", rig.names()[arm]),
+                format!(
+                    "under the physics model two MuJoCo {} would both be named '{}' ({} and {}), \
+                     which MuJoCo refuses; rename one of the arms",
+                    first.kind.plural(),
+                    first.name,
+                    whose(first),
+                    whose(second)
                 ),
             ));
         }

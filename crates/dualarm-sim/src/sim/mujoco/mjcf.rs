@@ -6,16 +6,18 @@
 //! Frames: for the arm named `a`, body `a_link{i}` is joint i's moved frame, so that MuJoCo's hinge
 //! angle is our `q_i`: the body sits at `previous_from_joint·Rz(offset)` in its parent and turns
 //! about `(0, 0, sign)`; a prismatic joint sits at `previous_from_joint·Tz(offset)` and slides along
-//! `(0, 0, sign)`. The site `a_tool` is the tool frame (`last_from_tool` in the last body); every
-//! arm's names are prefixed by its own name the same way. The object's frame has the orientation
-//! of the master's tool at the start and its origin at the centroid of the grasp points (midway
-//! between them for two arms); its site `object_grasp_{name}` for each arm coincides with that
-//! arm's tool at the start (the tools' relative poses) and is welded to it (`grasp_{name}`).
+//! `(0, 0, sign)`. The site `a_tool` is the tool frame (`last_from_tool` in the last body). The
+//! object's frame has the orientation of the master's tool at the start and its origin at the
+//! centroid of the grasp points (midway between them for two arms); its site `object_grasp_{name}`
+//! for each arm coincides with that arm's tool at the start (the tools' relative poses) and is
+//! welded to it (`grasp_{name}`). Every name comes from [`names`], which the plant looks them up by
+//! and the scenario's validation checks for clashes.
 
 use std::fmt::Write;
 
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 
+pub use crate::scenario::physics::names;
 use crate::scenario::physics::{ArmPhysics, PhysicsResponse};
 use dualarm::kinematics::{Arm, KinematicsData, Rig};
 use dualarm::model::JointKind;
@@ -106,15 +108,15 @@ pub fn generate(input: &MjcfInput) -> String {
     let _ = writeln!(x, "  </option>");
     let _ = writeln!(x, "  <worldbody>");
     let rig = input.rig;
-    let names = rig.names();
-    for (i, (name, arm)) in names.iter().zip(rig.arms()).enumerate() {
+    let arm_names = rig.names();
+    for (i, (name, arm)) in arm_names.iter().zip(rig.arms()).enumerate() {
         arm_bodies(&mut x, name, i, arm, &p.arms[i]);
     }
     let tools: Vec<Pose> = (0..rig.arm_count())
         .map(|i| world_from_tool(&rig.arms()[i], &input.initial[rig.joints(i)]))
         .collect();
     let frames = ObjectFrames::new(input.master, &tools);
-    object_body(&mut x, p, names, &frames);
+    object_body(&mut x, p, arm_names, &frames);
     let _ = writeln!(x, "  </worldbody>");
     let solref = format!(
         "{} {}",
@@ -122,25 +124,30 @@ pub fn generate(input: &MjcfInput) -> String {
         num(p.weld.damping_ratio)
     );
     let _ = writeln!(x, "  <equality>");
-    for arm in names {
+    for arm in arm_names {
         let _ = writeln!(
             x,
-            "    <weld name=\"grasp_{arm}\" site1=\"{arm}_tool\" site2=\"object_grasp_{arm}\" solref=\"{solref}\"/>"
+            "    <weld name=\"{}\" site1=\"{}\" site2=\"{}\" solref=\"{solref}\"/>",
+            names::weld(arm),
+            names::tool_site(arm),
+            names::grasp_site(arm)
         );
     }
     let _ = writeln!(x, "  </equality>");
     let _ = writeln!(x, "  <actuator>");
-    for (k, prefix) in names.iter().enumerate() {
+    for (k, arm) in arm_names.iter().enumerate() {
         for (i, g) in input.gains[rig.joints(k)].iter().enumerate() {
-            let name = format!("{prefix}_q{}", i + 1);
+            let joint = names::joint(arm, i + 1);
             let _ = writeln!(
                 x,
-                "    <position name=\"{name}_position\" joint=\"{name}\" kp=\"{}\"/>",
+                "    <position name=\"{}\" joint=\"{joint}\" kp=\"{}\"/>",
+                names::position_actuator(arm, i + 1),
                 num(g.kp)
             );
             let _ = writeln!(
                 x,
-                "    <velocity name=\"{name}_velocity\" joint=\"{name}\" kv=\"{}\"/>",
+                "    <velocity name=\"{}\" joint=\"{joint}\" kv=\"{}\"/>",
+                names::velocity_actuator(arm, i + 1),
                 num(g.kd)
             );
         }
@@ -168,11 +175,11 @@ fn arm_bodies(x: &mut String, prefix: &str, index: usize, arm: &Arm, physics: &A
         if i == 0 {
             parent_from_body = arm.world_from_base * parent_from_body;
         }
-        let name = format!("{prefix}_q{}", i + 1);
+        let name = names::joint(prefix, i + 1);
         let _ = writeln!(
             x,
-            "{indent}<body name=\"{prefix}_link{}\" {} gravcomp=\"1\">",
-            i + 1,
+            "{indent}<body name=\"{}\" {} gravcomp=\"1\">",
+            names::link(prefix, i + 1),
             pose_attributes(&parent_from_body)
         );
         let range = joint.range;
@@ -243,7 +250,8 @@ fn arm_bodies(x: &mut String, prefix: &str, index: usize, arm: &Arm, physics: &A
         if i + 1 == n {
             let _ = writeln!(
                 x,
-                "{indent}  <site name=\"{prefix}_tool\" {}/>",
+                "{indent}  <site name=\"{}\" {}/>",
+                names::tool_site(prefix),
                 pose_attributes(arm.model.last_from_tool())
             );
         }
@@ -256,7 +264,7 @@ fn arm_bodies(x: &mut String, prefix: &str, index: usize, arm: &Arm, physics: &A
 /// The held object: with two grasps a uniform bar between them; with more, a star of equal bars
 /// (`mass_kg / N` each) from the grasps' centroid to each grasp, so that its centre of mass is the
 /// centroid, where the object's frame is.
-fn object_body(x: &mut String, p: &PhysicsResponse, names: &[String], frames: &ObjectFrames) {
+fn object_body(x: &mut String, p: &PhysicsResponse, arms: &[String], frames: &ObjectFrames) {
     let points: Vec<Vector3<f64>> = frames
         .object_from_grasp
         .iter()
@@ -264,10 +272,11 @@ fn object_body(x: &mut String, p: &PhysicsResponse, names: &[String], frames: &O
         .collect();
     let _ = writeln!(
         x,
-        "    <body name=\"object\" {}>",
+        "    <body name=\"{}\" {}>",
+        names::OBJECT,
         pose_attributes(&frames.world_from_object)
     );
-    let _ = writeln!(x, "      <freejoint name=\"object\"/>");
+    let _ = writeln!(x, "      <freejoint name=\"{}\"/>", names::OBJECT);
     let (m, r) = (p.object.mass_kg, p.object.radius_m);
     let inertia = if let [a, b] = points[..] {
         bar_inertia(m, r, &(b - a))
@@ -297,10 +306,11 @@ fn object_body(x: &mut String, p: &PhysicsResponse, names: &[String], frames: &O
             num(r)
         );
     }
-    for (arm, pose) in names.iter().zip(&frames.object_from_grasp) {
+    for (arm, pose) in arms.iter().zip(&frames.object_from_grasp) {
         let _ = writeln!(
             x,
-            "      <site name=\"object_grasp_{arm}\" {}/>",
+            "      <site name=\"{}\" {}/>",
+            names::grasp_site(arm),
             pose_attributes(pose)
         );
     }

@@ -16,7 +16,7 @@ use mujoco_rs::mujoco_c::{mjVERSION_HEADER, mj_jacSite, mj_version, mjtConstrain
 use mujoco_rs::prelude::*;
 use nalgebra::{Matrix3, Vector3};
 
-use super::mjcf::{self, MjcfInput, ServoGains};
+use super::mjcf::{self, names, MjcfInput, ServoGains};
 use crate::scenario::physics::PhysicsResponse;
 use crate::scenario::Scenario;
 use crate::sim::wrench::{GraspWrench, InternalWrench, InternalWrenchStats, InternalWrenches};
@@ -131,7 +131,7 @@ impl PhysicsPlant {
         let joints: Vec<std::ops::Range<usize>> = (0..arms).map(|i| rig.joints(i)).collect();
         // The arm of each stacked joint (every j < n has one) and its index there.
         let arm_of = |j: usize| rig.arm_of_joint(j).unwrap_or((0, j));
-        let names = joint_names(rig);
+        let joint_names = joint_names(rig);
         let mut input = MjcfInput {
             rig,
             master: scenario.master,
@@ -142,7 +142,7 @@ impl PhysicsPlant {
         // A first model for the mass matrix at the start.
         let first = model(&mjcf::generate(&input))?;
         let mut data = MjData::new(first.clone());
-        let (qpos_adr, dof_adr) = joint_addresses(&first, &names)?;
+        let (qpos_adr, dof_adr) = joint_addresses(&first, &joint_names)?;
         set_arm_qpos(&mut data, &qpos_adr, scenario);
         data.forward();
         let nv = first.ffi().nv as usize;
@@ -173,11 +173,14 @@ impl PhysicsPlant {
         };
         let mut position_actuator = Vec::with_capacity(n);
         let mut velocity_actuator = Vec::with_capacity(n);
-        for name in &names {
-            position_actuator.push(id(MjtObjBase::mjOBJ_ACTUATOR, &format!("{name}_position"))?);
-            velocity_actuator.push(id(MjtObjBase::mjOBJ_ACTUATOR, &format!("{name}_velocity"))?);
+        for j in 0..n {
+            let (arm, local) = arm_of(j);
+            let arm = &rig.names()[arm];
+            let actuator = |name: String| id(MjtObjBase::mjOBJ_ACTUATOR, &name);
+            position_actuator.push(actuator(names::position_actuator(arm, local + 1))?);
+            velocity_actuator.push(actuator(names::velocity_actuator(arm, local + 1))?);
         }
-        let object_joint = id(MjtObjBase::mjOBJ_JOINT, "object")?;
+        let object_joint = id(MjtObjBase::mjOBJ_JOINT, names::OBJECT)?;
         let object_dof = model.jnt_dofadr()[object_joint] as usize;
         let per_joint = |f: &dyn Fn(&crate::scenario::physics::ArmPhysics, usize) -> f64| {
             (0..n)
@@ -195,7 +198,7 @@ impl PhysicsPlant {
         let q_ref: Vec<f64> = qpos_adr.iter().map(|&a| data.qpos()[a]).collect();
         let substeps = (scenario.period_s / physics.physics_period_s).round() as usize;
         let max_velocity = per_joint(&|a, i| a.max_joint_velocity[i]);
-        let per_arm = |kind: MjtObjBase, name: &dyn Fn(&str) -> String| {
+        let per_arm = |kind: MjtObjBase, name: fn(&str) -> String| {
             rig.names()
                 .iter()
                 .map(|a| id(kind, &name(a)))
@@ -207,11 +210,11 @@ impl PhysicsPlant {
             h: physics.physics_period_s,
             position_actuator,
             velocity_actuator,
-            object_body: id(MjtObjBase::mjOBJ_BODY, "object")?,
+            object_body: id(MjtObjBase::mjOBJ_BODY, names::OBJECT)?,
             object_dof,
-            tool_site: per_arm(MjtObjBase::mjOBJ_SITE, &|a| format!("{a}_tool"))?,
-            grasp_site: per_arm(MjtObjBase::mjOBJ_SITE, &|a| format!("object_grasp_{a}"))?,
-            weld: per_arm(MjtObjBase::mjOBJ_EQUALITY, &|a| format!("grasp_{a}"))?,
+            tool_site: per_arm(MjtObjBase::mjOBJ_SITE, names::tool_site)?,
+            grasp_site: per_arm(MjtObjBase::mjOBJ_SITE, names::grasp_site)?,
+            weld: per_arm(MjtObjBase::mjOBJ_EQUALITY, names::weld)?,
             joints,
             q_ref,
             velocity: vec![0.0; n],
@@ -435,12 +438,12 @@ impl PhysicsPlant {
     }
 }
 
-/// `{arm}_q{i}` for every joint of the rig, stacked (joints numbered from 1 in each arm).
+/// The MuJoCo joint of every joint of the rig, stacked ([`names::joint`]).
 pub fn joint_names(rig: &dualarm::kinematics::Rig) -> Vec<String> {
     rig.names()
         .iter()
         .enumerate()
-        .flat_map(|(k, name)| (1..=rig.joints(k).len()).map(move |i| format!("{name}_q{i}")))
+        .flat_map(|(k, name)| (1..=rig.joints(k).len()).map(move |i| names::joint(name, i)))
         .collect()
 }
 
