@@ -1017,7 +1017,7 @@ impl Builder<'_> {
                         ),
                     ));
                 }
-                let seed = &file.seed;
+                let seed = &file.own.seed;
                 let mut arms = Vec::with_capacity(rig.arm_count());
                 for (i, name) in rig.names().iter().enumerate() {
                     arms.push(self.arm_hardware(

@@ -6,16 +6,14 @@
 //! a physics scenario is refused at `robot.model` before its table is validated.
 //! `docs/physics.md` explains the model: servo, weld, held object, internal wrench.
 
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use nalgebra::{Matrix3, Vector3};
-use serde::de::{self, Deserializer, Visitor};
 use serde::Deserialize;
 
 pub mod names;
 
-use crate::scenario::schema::Gain;
+use crate::scenario::schema::{ArmTables, Gain};
 use dualarm::kinematics::KinematicsData;
 use dualarm::model::dh::XyzRpy;
 use dualarm::model::{load_model, ChainSelection, SerialChain};
@@ -23,8 +21,12 @@ use dualarm::spatial::Pose;
 
 /// `[robot]` with `model = "mujoco"`, as written: its own keys, then one table per arm,
 /// `[robot.NAME]` (any key not of the physics model's own names an arm).
-#[derive(Clone, Debug, Default)]
-pub struct PhysicsFile {
+pub type PhysicsFile = ArmTables<PhysicsKeys, ArmPhysicsFile>;
+
+/// The physics model's own keys of `[robot]` (besides its tag, `model`).
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(default)]
+pub struct PhysicsKeys {
     /// Seed of the measurement noise.
     pub seed: Option<u64>,
     /// Physics time step (s); a whole fraction of `period_s`. Default 0.001 (1 kHz).
@@ -35,97 +37,6 @@ pub struct PhysicsFile {
     pub object: Option<ObjectFile>,
     /// The grasps.
     pub weld: Option<WeldFile>,
-    /// Per arm, by name: its joints and low-level controller.
-    pub arms: BTreeMap<String, ArmPhysicsFile>,
-}
-
-impl PhysicsFile {
-    /// The keys of `[robot]` that are the physics model's own, not arms' names.
-    pub const OWN_KEYS: [&'static str; 6] = [
-        "model",
-        "seed",
-        "physics_period_s",
-        "gravity_m_s2",
-        "object",
-        "weld",
-    ];
-}
-
-impl<'de> Deserialize<'de> for PhysicsFile {
-    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<PhysicsFile, D::Error> {
-        struct PhysicsVisitor;
-        impl<'de> Visitor<'de> for PhysicsVisitor {
-            type Value = PhysicsFile;
-            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-                f.write_str(
-                    "`seed`, `physics_period_s`, `gravity_m_s2`, `[robot.object]`, \
-                     `[robot.weld]` and one table per arm ([robot.NAME])",
-                )
-            }
-            fn visit_map<A: de::MapAccess<'de>>(self, mut map: A) -> Result<PhysicsFile, A::Error> {
-                fn once<'de, A: de::MapAccess<'de>, T: Deserialize<'de>>(
-                    slot: &mut Option<T>,
-                    key: &'static str,
-                    map: &mut A,
-                ) -> Result<(), A::Error> {
-                    if slot.is_some() {
-                        return Err(de::Error::duplicate_field(key));
-                    }
-                    *slot = Some(map.next_value()?);
-                    Ok(())
-                }
-                let mut out = PhysicsFile::default();
-                while let Some(key) = map.next_key::<String>()? {
-                    match key.as_str() {
-                        "seed" => once(&mut out.seed, "seed", &mut map)?,
-                        "physics_period_s" => {
-                            once(&mut out.physics_period_s, "physics_period_s", &mut map)?
-                        }
-                        "gravity_m_s2" => once(&mut out.gravity_m_s2, "gravity_m_s2", &mut map)?,
-                        "object" => once(&mut out.object, "object", &mut map)?,
-                        "weld" => once(&mut out.weld, "weld", &mut map)?,
-                        _ => {
-                            let arm = map.next_value_seed(ArmTable(&key))?;
-                            if out.arms.insert(key.clone(), arm).is_some() {
-                                return Err(de::Error::custom(format!("duplicate arm `{key}`")));
-                            }
-                        }
-                    }
-                }
-                Ok(out)
-            }
-        }
-        deserializer.deserialize_map(PhysicsVisitor)
-    }
-}
-
-/// The value of a key of `[robot]` that is not the model's own: an arm's table, or else an error
-/// that names the key and the model's own keys (a misspelled `physics_period_s` is not an arm).
-struct ArmTable<'a>(&'a str);
-
-impl<'de> de::DeserializeSeed<'de> for ArmTable<'_> {
-    type Value = ArmPhysicsFile;
-    fn deserialize<D: Deserializer<'de>>(
-        self,
-        deserializer: D,
-    ) -> Result<ArmPhysicsFile, D::Error> {
-        deserializer.deserialize_any(self)
-    }
-}
-
-impl<'de> Visitor<'de> for ArmTable<'_> {
-    type Value = ArmPhysicsFile;
-    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-        write!(
-            f,
-            "an arm's table [robot.{}]: `{}` is not one of the physics model's own keys (seed, \
-             physics_period_s, gravity_m_s2, object, weld)",
-            self.0, self.0
-        )
-    }
-    fn visit_map<A: de::MapAccess<'de>>(self, map: A) -> Result<ArmPhysicsFile, A::Error> {
-        ArmPhysicsFile::deserialize(de::value::MapAccessDeserializer::new(map))
-    }
 }
 
 /// `[robot.NAME]` of the physics model: one arm.
@@ -512,6 +423,15 @@ fn check_inertia(i: &Matrix3<f64>) -> Result<(), String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_own_keys_are_the_fields_of_their_struct() {
+        assert_eq!(
+            PhysicsFile::own_keys(),
+            ["seed", "physics_period_s", "gravity_m_s2", "object", "weld"]
+        );
+        assert_eq!(crate::scenario::schema::HardwareFile::own_keys(), ["seed"]);
+    }
 
     #[test]
     fn a_rod_inertia_passes_and_a_flat_one_fails() {

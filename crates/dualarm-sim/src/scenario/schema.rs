@@ -437,45 +437,163 @@ impl Default for RobotFile {
     }
 }
 
-/// `[robot] model = "hardware"`: the noise's `seed` and one table per arm, `[robot.NAME]`.
+/// A `[robot]` model's table as written: its own keys, the fields of `O` (a struct derived with
+/// serde, every field optional), then one table `A` per arm, `[robot.NAME]`: any key not of `O`
+/// names an arm, so a misspelled own key is read as an arm's table and its error lists the own
+/// keys ([`ArmTables::own_keys`], from `O`'s fields: the keys are listed once, in `O`).
 #[derive(Clone, Debug, Default)]
-pub struct HardwareFile {
-    /// Seed of the measurement noise.
-    pub seed: Option<u64>,
-    /// Per arm, by name: its low-level controller (an arm without a table has a perfect one).
-    pub arms: BTreeMap<String, ArmHardwareFile>,
+pub struct ArmTables<O, A> {
+    /// The model's own keys.
+    pub own: O,
+    /// Per arm, by name.
+    pub arms: BTreeMap<String, A>,
 }
 
-impl<'de> Deserialize<'de> for HardwareFile {
-    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<HardwareFile, D::Error> {
-        struct HardwareVisitor;
-        impl<'de> Visitor<'de> for HardwareVisitor {
-            type Value = HardwareFile;
+/// `[robot] model = "hardware"`: the noise's `seed` and one table per arm (an arm without a
+/// table has a perfect low-level controller).
+pub type HardwareFile = ArmTables<HardwareKeys, ArmHardwareFile>;
+
+/// The hardware model's own keys.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(default)]
+pub struct HardwareKeys {
+    /// Seed of the measurement noise.
+    pub seed: Option<u64>,
+}
+
+impl<'de, O: Deserialize<'de>, A> ArmTables<O, A> {
+    /// The own keys: the names of `O`'s fields, as its derived `Deserialize` gives them to the
+    /// deserializer.
+    pub fn own_keys() -> &'static [&'static str] {
+        let mut fields: &'static [&'static str] = &[];
+        // Only records the fields: the result is always the error that stops `O` there.
+        let _ = O::deserialize(FieldNames(&mut fields));
+        fields
+    }
+}
+
+/// A deserializer that only records the field names of the struct asked of it.
+struct FieldNames<'a>(&'a mut &'static [&'static str]);
+
+impl<'de> Deserializer<'de> for FieldNames<'_> {
+    type Error = de::value::Error;
+
+    fn deserialize_any<V: Visitor<'de>>(self, _: V) -> Result<V::Value, Self::Error> {
+        Err(de::Error::custom("not a struct"))
+    }
+
+    fn deserialize_struct<V: Visitor<'de>>(
+        self,
+        _: &'static str,
+        fields: &'static [&'static str],
+        _: V,
+    ) -> Result<V::Value, Self::Error> {
+        *self.0 = fields;
+        Err(de::Error::custom("fields recorded"))
+    }
+
+    serde::forward_to_deserialize_any! {
+        bool i8 i16 i32 i64 i128 u8 u16 u32 u64 u128 f32 f64 char str string bytes byte_buf option
+        unit unit_struct newtype_struct seq tuple tuple_struct map enum identifier ignored_any
+    }
+}
+
+impl<'de, O: Deserialize<'de>, A: Deserialize<'de>> Deserialize<'de> for ArmTables<O, A> {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct TablesVisitor<O, A>(std::marker::PhantomData<(O, A)>);
+        impl<'de, O: Deserialize<'de>, A: Deserialize<'de>> Visitor<'de> for TablesVisitor<O, A> {
+            type Value = ArmTables<O, A>;
             fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-                f.write_str("`seed` and one table per arm ([robot.NAME])")
+                write!(
+                    f,
+                    "the model's own keys ({}) and one table per arm ([robot.NAME])",
+                    ArmTables::<O, A>::own_keys().join(", ")
+                )
             }
-            fn visit_map<A: de::MapAccess<'de>>(
-                self,
-                mut map: A,
-            ) -> Result<HardwareFile, A::Error> {
-                let mut out = HardwareFile::default();
-                while let Some(key) = map.next_key::<String>()? {
-                    if key == "seed" {
-                        if out.seed.is_some() {
-                            return Err(de::Error::duplicate_field("seed"));
-                        }
-                        out.seed = Some(map.next_value()?);
-                    } else {
-                        let arm = map.next_value::<ArmHardwareFile>()?;
-                        if out.arms.insert(key.clone(), arm).is_some() {
-                            return Err(de::Error::custom(format!("duplicate arm `{key}`")));
-                        }
-                    }
-                }
-                Ok(out)
+            fn visit_map<M: de::MapAccess<'de>>(self, map: M) -> Result<Self::Value, M::Error> {
+                let mut arms = BTreeMap::new();
+                // `O` reads its own keys as they come; the others are arms' tables, read on the way.
+                let own = O::deserialize(de::value::MapAccessDeserializer::new(OwnKeysOnly {
+                    map,
+                    own: ArmTables::<O, A>::own_keys(),
+                    arms: &mut arms,
+                }))?;
+                Ok(ArmTables { own, arms })
             }
         }
-        deserializer.deserialize_map(HardwareVisitor)
+        deserializer.deserialize_map(TablesVisitor(std::marker::PhantomData))
+    }
+}
+
+/// The `[robot]` map as `O` sees it: only its own keys; every other key's value is read on the
+/// way as an arm's table into `arms`.
+struct OwnKeysOnly<'a, M, A> {
+    map: M,
+    own: &'static [&'static str],
+    arms: &'a mut BTreeMap<String, A>,
+}
+
+impl<'de, M: de::MapAccess<'de>, A: Deserialize<'de>> de::MapAccess<'de> for OwnKeysOnly<'_, M, A> {
+    type Error = M::Error;
+
+    fn next_key_seed<K: de::DeserializeSeed<'de>>(
+        &mut self,
+        seed: K,
+    ) -> Result<Option<K::Value>, M::Error> {
+        while let Some(key) = self.map.next_key::<String>()? {
+            if self.own.contains(&key.as_str()) {
+                return seed
+                    .deserialize(de::value::StringDeserializer::<M::Error>::new(key))
+                    .map(Some);
+            }
+            let arm = self.map.next_value_seed(ArmTable {
+                name: &key,
+                own: self.own,
+                table: std::marker::PhantomData::<A>,
+            })?;
+            if self.arms.insert(key.clone(), arm).is_some() {
+                return Err(de::Error::custom(format!("duplicate arm `{key}`")));
+            }
+        }
+        Ok(None)
+    }
+
+    fn next_value_seed<V: de::DeserializeSeed<'de>>(
+        &mut self,
+        seed: V,
+    ) -> Result<V::Value, M::Error> {
+        self.map.next_value_seed(seed)
+    }
+}
+
+/// The value of a key of `[robot]` that is not the model's own: an arm's table, or else an error
+/// that names the key and the model's own keys (a misspelled `seed` is not an arm).
+struct ArmTable<'a, A> {
+    name: &'a str,
+    own: &'static [&'static str],
+    table: std::marker::PhantomData<A>,
+}
+
+impl<'de, A: Deserialize<'de>> de::DeserializeSeed<'de> for ArmTable<'_, A> {
+    type Value = A;
+    fn deserialize<D: Deserializer<'de>>(self, deserializer: D) -> Result<A, D::Error> {
+        deserializer.deserialize_any(self)
+    }
+}
+
+impl<'de, A: Deserialize<'de>> Visitor<'de> for ArmTable<'_, A> {
+    type Value = A;
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        write!(
+            f,
+            "an arm's table [robot.{}]: `{}` is not one of the model's own keys ({})",
+            self.name,
+            self.name,
+            self.own.join(", ")
+        )
+    }
+    fn visit_map<M: de::MapAccess<'de>>(self, map: M) -> Result<A, M::Error> {
+        A::deserialize(de::value::MapAccessDeserializer::new(map))
     }
 }
 

@@ -554,6 +554,28 @@ fn the_hardware_model_takes_a_table_per_named_arm() {
     assert!(e.to_string().contains("line"), "{e}");
 }
 
+/// A misspelled own key of the hardware model is not taken for an arm: the message names it, the
+/// model's own keys and the line (the visitor the physics model shares).
+#[test]
+fn a_misspelled_own_key_of_the_hardware_model_names_the_own_keys() {
+    let three = std::fs::read_to_string(root().join("scenarios/stack/three_planar_line.toml"))
+        .unwrap()
+        .replace(
+            "../../models/",
+            &format!("{}/", root().join("models").display()),
+        );
+    let text = three.replace(
+        "[robot]\nmodel = \"ideal\"",
+        "[robot]\nmodel = \"hardware\"\nsed = 7\n",
+    );
+    let e = Scenario::parse(&text, Path::new("bad.toml"))
+        .unwrap_err()
+        .to_string();
+    for part in ["bad.toml", "`sed`", "own keys (seed)", "(line "] {
+        assert!(e.contains(part), "{part}: {e}");
+    }
+}
+
 /// `priority` and the summary's name for it follow the roles: with arm `b` as the master,
 /// `P_IB` promotes `b` (the master) and `P_IA` promotes `a` (the held arm), and the summary gives
 /// back the name the file used.

@@ -22,17 +22,19 @@ impl Builder<'_> {
     ) -> Result<PhysicsResponse> {
         // The scenario has at least two arms: `arms` refuses fewer (the lone-arm test of
         // tests/sim/mujoco.rs), so the object always has two or more hands here.
+        // `model` is the table's tag, the others its own keys.
+        let own_keys = PhysicsFile::own_keys();
         if let Some(name) = rig
             .names()
             .iter()
-            .find(|n| PhysicsFile::OWN_KEYS.contains(&n.as_str()))
+            .find(|n| *n == "model" || own_keys.contains(&n.as_str()))
         {
             return Err(self.invalid(
                 format!("arms.{name}"),
                 format!(
                     "under the physics model an arm cannot be named '{name}': [robot.{name}] is \
-                     the model's own key ({}); rename the arm",
-                    PhysicsFile::OWN_KEYS.join(", ")
+                     the model's own key (model, {}); rename the arm",
+                    own_keys.join(", ")
                 ),
             ));
         }
@@ -67,12 +69,12 @@ impl Builder<'_> {
                     "no arm '{name}': the physics model takes one table per arm, [robot.{}] (and \
                      its own keys {})",
                     rig.names().join("], [robot."),
-                    PhysicsFile::OWN_KEYS[1..].join(", ")
+                    own_keys.join(", ")
                 ),
             ));
         }
         let h = self.range(
-            file.physics_period_s.unwrap_or(0.001),
+            file.own.physics_period_s.unwrap_or(0.001),
             &ranges::physics_period(period_s),
             "robot.physics_period_s",
         )?;
@@ -87,7 +89,7 @@ impl Builder<'_> {
             ));
         }
         let gravity = self.range(
-            file.gravity_m_s2.unwrap_or(9.81),
+            file.own.gravity_m_s2.unwrap_or(9.81),
             &ranges::GRAVITY_M_S2,
             "robot.gravity_m_s2",
         )?;
@@ -98,7 +100,7 @@ impl Builder<'_> {
                 self.arm_physics(table, rig, i, dir, h)
             })
             .collect::<Result<Vec<_>>>()?;
-        let object = file.object.clone().unwrap_or_default();
+        let object = file.own.object.clone().unwrap_or_default();
         let object = HeldObject {
             mass_kg: self.range(
                 object.mass_kg.unwrap_or(0.5),
@@ -111,7 +113,7 @@ impl Builder<'_> {
                 "robot.object.radius_m",
             )?,
         };
-        let weld = file.weld.clone().unwrap_or_default();
+        let weld = file.own.weld.clone().unwrap_or_default();
         // MuJoCo's soft constraints are not stable below two physics steps.
         let time_constant_s = self.range(
             weld.time_constant_s.unwrap_or(0.005),
@@ -127,7 +129,7 @@ impl Builder<'_> {
             )?,
         };
         Ok(PhysicsResponse {
-            seed: file.seed.unwrap_or(0),
+            seed: file.own.seed.unwrap_or(0),
             physics_period_s: h,
             gravity_m_s2: gravity,
             arms,
