@@ -353,7 +353,7 @@ pub(crate) fn build(file: ScenarioFile, path: &Path, options: &LoadOptions) -> R
         limits: &controller.joint_limits,
         master,
         tasks: &tasks,
-        levels: 2 + controller.lower_levels.len(),
+        levels: super::level_count(&controller),
     };
     let expectations = b.expectations(&file.expect, &context, &dir)?;
 

@@ -149,6 +149,12 @@ pub struct LimitedJoint {
     pub limit: JointLimit,
 }
 
+/// The number of priority levels of the stack `controller` builds: level 1 (the relative tasks),
+/// level 2 (the master's world task), then one per entry of `lower_levels`.
+pub fn level_count(controller: &CooperativeConfig) -> usize {
+    2 + controller.lower_levels.len()
+}
+
 impl Scenario {
     /// Reads and validates a scenario file, with the default [`LoadOptions`].
     pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
@@ -206,6 +212,13 @@ impl Scenario {
                 })
             })
             .collect()
+    }
+
+    /// Whether the logs and the summary give figures of each arm of their own: with more than two
+    /// arms. With two, the one held arm's relative errors are the run's and both grasps have the
+    /// same internal wrench, so the two-arm (paper's) format has none.
+    pub fn has_per_arm_figures(&self) -> bool {
+        self.rig.arm_count() > 2
     }
 
     /// The held arms (every arm but the master), in rig order.

@@ -35,7 +35,7 @@
 
 use std::io::{self, Write};
 
-use crate::scenario::{ExtraTaskKind, Scenario};
+use crate::scenario::{level_count, ExtraTaskKind, Scenario};
 use crate::sim::wrench::InternalWrench;
 use crate::sim::Simulation;
 use dualarm::controller::StepOutcome;
@@ -132,7 +132,7 @@ impl<W: Write> CsvLog<W> {
                 self.push(p.z);
             }
         }
-        if scenario.rig.arm_count() > 2 {
+        if scenario.has_per_arm_figures() {
             for arm in scenario.held_arms() {
                 self.push(record.relative_errors[arm][0]);
                 self.push(record.relative_errors[arm][1]);
@@ -150,7 +150,7 @@ impl<W: Write> CsvLog<W> {
         self.row.push(if record.critical { b'1' } else { b'0' });
         if let Some(w) = &record.internal {
             self.row.push(b',');
-            let per_arm: &[InternalWrench] = if record.internal_grasps.len() > 2 {
+            let per_arm: &[InternalWrench] = if scenario.has_per_arm_figures() {
                 &record.internal_grasps
             } else {
                 &[]
@@ -170,7 +170,7 @@ impl<W: Write> CsvLog<W> {
             self.push(status.bounds.at_edge as f64);
             // Every level has its column; a failed step (zero command) did nothing of any.
             let failed = status.outcome != StepOutcome::Ok;
-            for i in 0..2 + scenario.controller.lower_levels.len() {
+            for i in 0..level_count(&scenario.controller) {
                 let scale = status.levels().get(i).map_or(0.0, |l| l.scale);
                 self.push(if failed { 0.0 } else { scale });
             }
@@ -219,7 +219,7 @@ pub fn header(scenario: &Scenario) -> String {
             cols.extend(["x", "y", "z"].map(|c| format!("{prefix}_{c}")));
         }
     }
-    if rig.arm_count() > 2 {
+    if scenario.has_per_arm_figures() {
         for arm in scenario.held_arms() {
             cols.push(format!("rel_pos_err_{}_m", names[arm]));
             cols.push(format!("rel_ori_err_{}_rad", names[arm]));
@@ -237,7 +237,7 @@ pub fn header(scenario: &Scenario) -> String {
     cols.push("critical".into());
     if let crate::scenario::RobotResponse::Mujoco(_) = scenario.response {
         cols.extend(INTERNAL_COLUMNS.iter().map(|c| c.to_string()));
-        if rig.arm_count() > 2 {
+        if scenario.has_per_arm_figures() {
             for name in names {
                 // `int_force_n` → `int_force_<arm>_n`.
                 cols.extend(INTERNAL_COLUMNS.iter().map(|c| match c.rsplit_once('_') {
@@ -249,8 +249,7 @@ pub fn header(scenario: &Scenario) -> String {
     }
     if scenario.controller.bounds.is_some() {
         cols.extend(["bounds_active".to_string(), "at_edge".to_string()]);
-        let levels = 2 + scenario.controller.lower_levels.len();
-        cols.extend((1..=levels).map(|i| format!("level{i}_scale")));
+        cols.extend((1..=level_count(&scenario.controller)).map(|i| format!("level{i}_scale")));
     }
     let mut line = cols.join(",");
     line.push('\n');

@@ -3,7 +3,7 @@
 
 use serde::Serialize;
 
-use crate::scenario::{LimitedJoint, Metric, Scenario, TaskError};
+use crate::scenario::{level_count, LimitedJoint, Metric, Scenario, TaskError};
 use crate::sim::simulation::FailedStep;
 use crate::sim::wrench::InternalWrenchSummary;
 use crate::sim::SimError;
@@ -478,7 +478,7 @@ impl Accumulator {
             max_relative: vec![[0.0; 2]; scenario.rig.arm_count()],
             max_task: vec![[0.0; 3]; scenario.tasks.len()],
             final_task: vec![[0.0; 3]; scenario.tasks.len()],
-            levels: (1..=2 + scenario.controller.lower_levels.len())
+            levels: (1..=level_count(&scenario.controller))
                 .map(|level| LevelSummary {
                     level,
                     rows: 0,

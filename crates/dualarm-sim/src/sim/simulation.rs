@@ -430,7 +430,7 @@ impl Simulation {
                 internal_wrench: stats.summary(),
                 physics_warnings: warnings,
                 // With more than two arms, each grasp's figures too (two grasps have the same).
-                internal_wrench_arms: if grasps.len() > 2 {
+                internal_wrench_arms: if self.scenario.has_per_arm_figures() {
                     self.rig
                         .names()
                         .iter()
