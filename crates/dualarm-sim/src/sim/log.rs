@@ -151,11 +151,11 @@ impl<W: Write> CsvLog<W> {
         if let Some(w) = &record.internal {
             self.row.push(b',');
             let per_arm: &[InternalWrench] = if scenario.has_per_arm_figures() {
-                &record.internal_grasps
+                w.grasps()
             } else {
                 &[]
             };
-            for w in std::iter::once(w).chain(per_arm) {
+            for w in std::iter::once(w.object()).chain(per_arm) {
                 for v in w.values() {
                     self.push(v);
                 }

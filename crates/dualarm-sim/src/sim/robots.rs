@@ -3,7 +3,7 @@
 
 use crate::scenario::{RobotResponse, Scenario};
 use crate::sim::plant::Plant;
-use crate::sim::wrench::{InternalWrench, InternalWrenchStats};
+use crate::sim::wrench::{InternalWrenchStats, InternalWrenches};
 use crate::sim::SimError;
 
 /// The robots' response to the commanded joint velocities.
@@ -78,21 +78,12 @@ impl Robots {
         }
     }
 
-    /// The internal wrench on the held object at the last physics step (physics only).
-    pub(crate) fn internal_wrench(&self) -> Option<&InternalWrench> {
+    /// The internal wrench at the last physics step, per grasp and for the object (physics only).
+    pub(crate) fn internal_wrenches(&self) -> Option<&InternalWrenches> {
         match self {
             Robots::Kinematic(_) => None,
             #[cfg(feature = "mujoco")]
-            Robots::Physics(p) => Some(p.internal_wrench()),
-        }
-    }
-
-    /// Each grasp's internal wrench at the last physics step, in the rig's order (physics only).
-    pub(crate) fn internal_grasps(&self) -> Option<&[InternalWrench]> {
-        match self {
-            Robots::Kinematic(_) => None,
-            #[cfg(feature = "mujoco")]
-            Robots::Physics(p) => Some(p.internal_wrenches().grasps()),
+            Robots::Physics(p) => Some(p.internal_wrenches()),
         }
     }
 

@@ -11,7 +11,7 @@ use crate::sim::independent::{held_task_name, independent_stack};
 use crate::sim::log::CsvLog;
 use crate::sim::metrics::{Accumulator, ArmInternalWrench, PhysicsSummary, StepErrors, Summary};
 use crate::sim::robots::Robots;
-use crate::sim::wrench::InternalWrench;
+use crate::sim::wrench::InternalWrenches;
 use crate::sim::SimError;
 use dualarm::controller::{Controller, CooperativeConfig, StepOutcome, StepStatus, TaskId};
 use dualarm::kinematics::{Rig, RigData};
@@ -44,11 +44,9 @@ pub struct StepRecord {
     pub reference_step: bool,
     /// The controller's status.
     pub status: StepStatus,
-    /// The internal wrench on the held object at this step (physics runs only).
-    pub internal: Option<InternalWrench>,
-    /// Per arm (rig order), its grasp's internal wrench at this step (physics runs only; empty
-    /// otherwise).
-    pub internal_grasps: Vec<InternalWrench>,
+    /// The internal wrench at this step, per grasp (rig order) and for the held object (physics
+    /// runs only).
+    pub internal: Option<InternalWrenches>,
 }
 
 /// The first step whose controller outcome was not `Ok` (its command was zero).
@@ -214,11 +212,9 @@ impl Simulation {
                 actual_positions: vec![Vector3::zeros(); arms],
                 relative_errors: vec![[0.0; 2]; arms],
                 task_errors: vec![[0.0; 3]; scenario.tasks.len()],
-                internal_grasps: match scenario.response {
-                    crate::scenario::RobotResponse::Mujoco(_) => {
-                        vec![InternalWrench::default(); arms]
-                    }
-                    _ => Vec::new(),
+                internal: match scenario.response {
+                    crate::scenario::RobotResponse::Mujoco(_) => Some(InternalWrenches::new(arms)),
+                    _ => None,
                 },
                 ..StepRecord::default()
             },
@@ -344,9 +340,8 @@ impl Simulation {
         record.errors = errors;
         record.reference_step = self.metrics.reference_steps_at(k);
         record.status = status;
-        record.internal = self.plant.internal_wrench().copied();
-        if let Some(grasps) = self.plant.internal_grasps() {
-            record.internal_grasps.copy_from_slice(grasps);
+        if let (Some(out), Some(w)) = (&mut record.internal, self.plant.internal_wrenches()) {
+            out.copy_from(w);
         }
         record.critical = false;
         if let Some(d) = divergence_at(&self.rig, k, t, &self.q, &self.command, &record.errors) {

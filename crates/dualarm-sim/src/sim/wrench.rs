@@ -42,7 +42,7 @@
 //! signed value of largest magnitude of `axial_n` and `twist_nm`. With two grasps it is the
 //! two-grasp decomposition above.
 
-use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
+use nalgebra::{Cholesky, Matrix3, SMatrix, SVector, Vector3};
 
 /// The internal wrench of one grasp, or of the object (N, N·m): see the module docs.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -119,6 +119,14 @@ impl InternalWrenches {
         self.grasps.is_empty()
     }
 
+    /// Copies `other`'s figures (the same number of grasps) without allocating.
+    pub fn copy_from(&mut self, other: &InternalWrenches) {
+        debug_assert_eq!(self.len(), other.len());
+        self.internal.copy_from_slice(&other.internal);
+        self.grasps.copy_from_slice(&other.grasps);
+        self.object = other.object;
+    }
+
     /// Recomputes everything for the grasp wrenches `w` (one per grasp, in the order of
     /// [`InternalWrenches::new`]'s grasps; `w.len()` must be that number). Never allocates.
     pub fn update(&mut self, w: &[GraspWrench]) {
@@ -180,17 +188,13 @@ impl InternalWrenches {
     }
 }
 
-/// The centroid of the grasp points (the origin for none).
+/// The centroid of the grasp points (not finite for none: there is nothing to compute then).
 fn centroid(w: &[GraspWrench]) -> Vector3<f64> {
     let mut sum = Vector3::zeros();
     for g in w {
         sum += g.point;
     }
-    if w.is_empty() {
-        sum
-    } else {
-        sum / w.len() as f64
-    }
+    sum / w.len() as f64
 }
 
 /// `out = (I − G⁺G)·w` with `G` about `c`: grasp i's share of the net wrench is `G_iᵀ·y`,
@@ -215,11 +219,12 @@ fn project(w: &[GraspWrench], c: &Vector3<f64>, out: &mut [GraspWrench]) {
     }
     net.fixed_rows_mut::<3>(0).copy_from(&net_f);
     net.fixed_rows_mut::<3>(3).copy_from(&net_n);
-    // GGᵀ is positive definite: every G_i is invertible, so G has full row rank.
-    let y = match ggt.cholesky() {
-        Some(ch) => ch.solve(&net),
-        None => SVector::<f64, 6>::zeros(),
-    };
+    // GGᵀ = Σ G_i·G_iᵀ is positive definite for one grasp or more (every G_i is invertible), so
+    // the factorisation has no failure to handle: the unchecked one is the checked one's
+    // arithmetic without its test, and gives NaN (never a panic, nor a wrench reported as all
+    // internal) only for grasp data that are not finite or overflow, whose internal part is not
+    // finite anyway.
+    let y = Cholesky::new_unchecked(ggt).solve(&net);
     let (y_f, y_n): (Vector3<f64>, Vector3<f64>) = (
         y.fixed_rows::<3>(0).into_owned(),
         y.fixed_rows::<3>(3).into_owned(),
@@ -567,6 +572,20 @@ mod tests {
         assert_eq!(o.torque_nm, largest(|w| w.torque_nm));
         assert_eq!(o.axial_n.abs(), largest(|w| w.axial_n.abs()));
         assert!(g.iter().any(|w| w.axial_n == o.axial_n));
+    }
+
+    /// Grasp data that are not finite (a diverged physics step) give figures that are not finite,
+    /// and nothing panics: the factorisation has no failure branch.
+    #[test]
+    fn a_grasp_that_is_not_finite_gives_figures_that_are_not() {
+        let mut w = Draw(5).grasps(3);
+        w[1].force.x = f64::NAN;
+        let out = internal(&w);
+        assert!(out.object().values().iter().any(|v| !v.is_finite()));
+        w[1].force.x = 0.0;
+        w[2].point.y = f64::INFINITY;
+        let out = internal(&w);
+        assert!(out.object().values().iter().any(|v| !v.is_finite()));
     }
 
     #[test]
