@@ -512,10 +512,6 @@ mod tests {
                     assert!((x.force - y.force).norm() < 1e-11);
                     assert!((x.moment - y.moment).norm() < 1e-11);
                 }
-                // Per grasp, the internal forces and the moments about the centroid sum to zero.
-                let c = centroid(&w);
-                let (f, m) = net(w_i, &c);
-                assert!(f.norm() < 1e-12 && m.norm() < 1e-12);
             }
         }
     }

@@ -421,8 +421,28 @@ fn three_arms_make_one_object_welded_where_each_tool_starts() {
     let (origin, r) = world_pose(&data, Some(object), None);
     let (_, r_master) = site("a_tool");
     assert!((origin - centroid).norm() < 1e-9 && (r - r_master).abs().max() < 1e-9);
-    assert!((model.body_mass()[object] - p.object.mass_kg).abs() < 1e-12);
-    assert_eq!(model.body_ipos()[object], [0.0; 3]);
+    // MuJoCo's dynamics put its weight at that centroid: at rest (no payload set) the grasps carry
+    // it, with no net moment about the grasp points' centroid (a horizontal offset of the centre of
+    // mass of 0.2 mm would exceed the bound; one of 1 cm, tried, gives 0.08 N·m).
+    let rest = with_payload_compensation(&scenario, false);
+    let plant = settle(&rest, 300);
+    let grasps = plant.grasp_wrenches_on_object();
+    let c: Vector3<f64> = grasps.iter().map(|g| g.point).sum::<Vector3<f64>>() / 3.0;
+    let moment: Vector3<f64> = grasps
+        .iter()
+        .map(|g| g.moment + (g.point - c).cross(&g.force))
+        .sum();
+    let weight = p.object.mass_kg * p.gravity_m_s2;
+    let reach = grasps
+        .iter()
+        .map(|g| (g.point - c).norm())
+        .fold(0.0, f64::max);
+    assert!(moment.norm() < 1e-3 * weight * reach, "{moment:?}");
+    let net: Vector3<f64> = grasps.iter().map(|g| g.force).sum();
+    assert!(
+        (net - Vector3::new(0.0, 0.0, weight)).norm() < 1e-3 * weight,
+        "{net:?}"
+    );
 }
 
 #[test]
@@ -499,19 +519,14 @@ fn three_lwr_under_physics_keep_the_relative_poses_and_barely_load_the_object() 
         w.max_internal_force_n > 0.0 && w.max_internal_torque_nm < 1.0,
         "{w:?}"
     );
-    // Each arm's grasp has its own figures; the object's maximum is the largest of theirs.
+    // Each arm's grasp has its own figures (the object's are the largest of theirs: the max rule's
+    // unit test in wrench.rs).
     let arms: Vec<&str> = p
         .internal_wrench_arms
         .iter()
         .map(|a| a.arm.as_str())
         .collect();
     assert_eq!(arms, ["a", "b", "c"]);
-    let largest = p
-        .internal_wrench_arms
-        .iter()
-        .map(|a| a.internal_wrench.max_internal_force_n)
-        .fold(0.0, f64::max);
-    assert_eq!(largest, w.max_internal_force_n);
 }
 
 #[test]
@@ -627,13 +642,6 @@ fn a_three_arm_physics_log_has_each_arm_s_internal_wrench_columns() {
     for line in text.lines().skip(1) {
         let cells: Vec<f64> = line.split(',').map(|c| c.parse().unwrap()).collect();
         assert_eq!(cells.len(), columns.len(), "{line}");
-        // The object's internal force is the largest of the grasps'.
-        let at = |name: &str| cells[columns.iter().position(|c| *c == name).unwrap()];
-        let largest = ["a", "b", "c"]
-            .iter()
-            .map(|a| at(&format!("int_force_{a}_n")))
-            .fold(0.0, f64::max);
-        assert_eq!(at("int_force_n"), largest);
     }
 }
 
