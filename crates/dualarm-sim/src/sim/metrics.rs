@@ -52,8 +52,12 @@ pub struct Summary {
     pub robot: String,
     /// `paper` or `exact`.
     pub hierarchy: String,
-    /// `smooth` or `binary`.
+    /// `smooth`, `binary` or `cubic`.
     pub activation: String,
+    /// The pose tasks' orientation error: `log` (the paper's) or `cross`.
+    pub orientation_error: String,
+    /// What the joint-limit repulsion pulls towards: `threshold` (eq. 13) or `centre`.
+    pub repulsion_target: String,
     /// The promotion in force: with two arms the paper's `P_AB`, `P_IB`, `P_IA` or `I` (the master
     /// as arm A); otherwise the promoted arms' names joined by `+`, or `none`.
     pub priority: String,
@@ -627,6 +631,8 @@ impl Accumulator {
             robot: scenario.response.name().into(),
             hierarchy: c.hierarchy.name().into(),
             activation: c.activation.name().into(),
+            orientation_error: c.orientation_error.name().into(),
+            repulsion_target: c.repulsion_target.name().into(),
             priority: priority.into(),
             steps: self.steps_seen,
             duration_s: scenario.duration_s,
@@ -731,6 +737,8 @@ mod tests {
             robot: "ideal".into(),
             hierarchy: "paper".into(),
             activation: "smooth".into(),
+            orientation_error: "log".into(),
+            repulsion_target: "threshold".into(),
             priority: "P_AB".into(),
             steps: 101,
             duration_s: 0.1,

@@ -576,6 +576,27 @@ fn a_misspelled_own_key_of_the_hardware_model_names_the_own_keys() {
     }
 }
 
+/// The summary records the controller's choices beside `activation`: the paper's by default, the
+/// opt-in `cross` orientation error and `centre` repulsion target when the file chooses them.
+#[test]
+fn the_summary_records_the_orientation_error_and_the_repulsion_target() {
+    let json = |text: &str| {
+        let s = Scenario::parse(text, Path::new("choices.toml")).unwrap();
+        serde_json::to_value(dualarm_sim::sim::run_summary(&s).unwrap()).unwrap()
+    };
+    let paper = json(&base());
+    assert_eq!(paper["orientation_error"], "log");
+    assert_eq!(paper["repulsion_target"], "threshold");
+    let text = base().replace(
+        "activation = \"smooth\"",
+        "activation = \"cubic\"\norientation_error = \"cross\"\nrepulsion_target = \"centre\"",
+    );
+    let opted = json(&text);
+    assert_eq!(opted["activation"], "cubic");
+    assert_eq!(opted["orientation_error"], "cross");
+    assert_eq!(opted["repulsion_target"], "centre");
+}
+
 /// `priority` and the summary's name for it follow the roles: with arm `b` as the master,
 /// `P_IB` promotes `b` (the master) and `P_IA` promotes `a` (the held arm), and the summary gives
 /// back the name the file used.
