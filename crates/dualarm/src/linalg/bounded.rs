@@ -708,7 +708,9 @@ impl BoundedSolver {
                 }
             }
         }
-        (best.max(s), event)
+        // (lower − a)/b is −0 for a joint at its lower edge (b < 0); + 0.0 makes it 0, so that a
+        // level held at the start reports the scale 0, not −0.
+        (best.max(s) + 0.0, event)
     }
 
     /// Saturates joint j at its upper (or lower) edge at scale s: appends its row to the KKT system,

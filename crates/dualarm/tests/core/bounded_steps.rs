@@ -142,6 +142,16 @@ fn a_million_random_steps_keep_every_bound() {
                             .unwrap();
                         let status = s.controller.step(&q, &mut out);
                         assert_eq!(status.outcome, StepOutcome::Ok);
+                        // Scales are in [0, 1], and a level that adds nothing says 0, not −0.
+                        for level in status.levels() {
+                            assert!(
+                                (0.0..=1.0).contains(&level.scale)
+                                    && level.scale.is_sign_positive(),
+                                "scale {:?}",
+                                level.scale
+                            );
+                        }
+                        assert!(status.bounds.min_scale.is_sign_positive());
                         steps += 1;
                         outside_seen += (status.bounds.outside_joints > 0) as usize;
                         infeasible_seen += (!status.bounds.feasible) as usize;
