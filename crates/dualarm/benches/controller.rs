@@ -80,7 +80,7 @@ fn setup(
         pair::stacked(q_a, q_b),
         start,
         radius_m,
-        4000,
+        REVOLUTION,
     )
 }
 
@@ -157,7 +157,9 @@ fn planar_damped_paper_near_singular(bencher: divan::Bencher) {
 enum Bounds {
     /// No hard bounds (the soft repulsion and the uniform speed bound only).
     Off,
-    /// Hard bounds that the command does not reach: the box is computed and checked, nothing more.
+    /// Hard bounds that the command never reaches on the whole circle (the model's ranges widened
+    /// by 0.5 rad: the loop drives one Jaco joint to its model range after ~1 400 periods): the box
+    /// is computed and checked, nothing more.
     Inactive,
     /// Two position bounds reached at the start: saturation in the null space runs whenever the
     /// loop moves those joints into them.
@@ -166,6 +168,12 @@ enum Bounds {
     /// levels are scaled (a worst case).
     Saturated,
 }
+
+/// The periods of one revolution of the loop's circle. The three-level benchmarks time each of
+/// them alone (one step a sample): how much saturation a bounded step needs changes along the
+/// circle, so their median is that of every step of one whole revolution (divan's own choice of
+/// sample size would time the first hundred steps only).
+const REVOLUTION: usize = 4000;
 
 /// The experiment pair with a third level (B's tool orientation in the world), the Table 4 limits,
 /// and hard bounds off, inactive or active.
@@ -194,7 +202,14 @@ fn three_levels(form: HierarchyForm, bounds: Bounds) -> CircleLoop {
     let q = pair::stacked(&pair::EXPERIMENT_Q_A, &pair::EXPERIMENT_Q_B);
     match bounds {
         Bounds::Off => {}
-        Bounds::Inactive => config.bounds = Some(JointBounds::from_rig(&rig, 1e-3, 2.0)),
+        Bounds::Inactive => {
+            let mut b = JointBounds::from_rig(&rig, 1e-3, 2.0);
+            for joint in &mut b.joints {
+                joint.lower -= 0.5;
+                joint.upper += 0.5;
+            }
+            config.bounds = Some(b);
+        }
         Bounds::Active => {
             // The joints that the step moves most, each at a position bound it moves towards.
             let mut b = JointBounds::from_rig(&rig, 1e-3, 2.0);
@@ -217,6 +232,17 @@ fn three_levels(form: HierarchyForm, bounds: Bounds) -> CircleLoop {
         0.02,
     );
     let status = s.tick();
+    if bounds == Bounds::Inactive {
+        // Inactive on the whole timed revolution, not only at the start.
+        let mut probe = s.clone();
+        for k in 0..REVOLUTION {
+            let status = probe.tick();
+            assert!(
+                !status.bounds.active,
+                "bounds active at period {k}: {status:?}"
+            );
+        }
+    }
     match bounds {
         Bounds::Off => assert!(!status.bounds.enabled),
         Bounds::Inactive => assert!(status.bounds.enabled && !status.bounds.active),
@@ -232,12 +258,12 @@ fn three_levels(form: HierarchyForm, bounds: Bounds) -> CircleLoop {
     s
 }
 
-#[divan::bench]
+#[divan::bench(sample_count = REVOLUTION as u32, sample_size = 1)]
 fn three_levels_paper_unbounded(bencher: divan::Bencher) {
     run(bencher, three_levels(HierarchyForm::Paper, Bounds::Off));
 }
 
-#[divan::bench]
+#[divan::bench(sample_count = REVOLUTION as u32, sample_size = 1)]
 fn three_levels_paper_bounds_inactive(bencher: divan::Bencher) {
     run(
         bencher,
@@ -245,12 +271,12 @@ fn three_levels_paper_bounds_inactive(bencher: divan::Bencher) {
     );
 }
 
-#[divan::bench]
+#[divan::bench(sample_count = REVOLUTION as u32, sample_size = 1)]
 fn three_levels_paper_bounds_active(bencher: divan::Bencher) {
     run(bencher, three_levels(HierarchyForm::Paper, Bounds::Active));
 }
 
-#[divan::bench]
+#[divan::bench(sample_count = REVOLUTION as u32, sample_size = 1)]
 fn three_levels_paper_bounds_saturated(bencher: divan::Bencher) {
     run(
         bencher,
@@ -258,7 +284,7 @@ fn three_levels_paper_bounds_saturated(bencher: divan::Bencher) {
     );
 }
 
-#[divan::bench]
+#[divan::bench(sample_count = REVOLUTION as u32, sample_size = 1)]
 fn three_levels_exact_bounds_saturated(bencher: divan::Bencher) {
     run(
         bencher,
@@ -266,12 +292,12 @@ fn three_levels_exact_bounds_saturated(bencher: divan::Bencher) {
     );
 }
 
-#[divan::bench]
+#[divan::bench(sample_count = REVOLUTION as u32, sample_size = 1)]
 fn three_levels_exact_unbounded(bencher: divan::Bencher) {
     run(bencher, three_levels(HierarchyForm::Exact, Bounds::Off));
 }
 
-#[divan::bench]
+#[divan::bench(sample_count = REVOLUTION as u32, sample_size = 1)]
 fn three_levels_exact_bounds_inactive(bencher: divan::Bencher) {
     run(
         bencher,
@@ -279,7 +305,7 @@ fn three_levels_exact_bounds_inactive(bencher: divan::Bencher) {
     );
 }
 
-#[divan::bench]
+#[divan::bench(sample_count = REVOLUTION as u32, sample_size = 1)]
 fn three_levels_exact_bounds_active(bencher: divan::Bencher) {
     run(bencher, three_levels(HierarchyForm::Exact, Bounds::Active));
 }

@@ -12,6 +12,7 @@ use dualarm::spatial::{Pose, Twist};
 pub const PERIOD_S: f64 = 1e-3;
 
 /// The master's target circles its start in the world's x-y plane.
+#[derive(Clone)]
 pub struct CircleLoop {
     pub controller: Controller,
     pub master: TaskId,
