@@ -762,6 +762,8 @@ fn case_facts(h: &mut String, c: &Case) {
         ("robot", "robot model"),
         ("hierarchy", "hierarchy"),
         ("activation", "activation"),
+        ("repulsion_target", "repulsion target"),
+        ("orientation_error", "orientation error"),
         ("priority", "priority of the joint-limit term"),
     ] {
         if let Some(v) = s.text(key) {

@@ -163,6 +163,8 @@ fn summary_json(
         "robot": "ideal",
         "hierarchy": "paper",
         "activation": activation,
+        "repulsion_target": "centre",
+        "orientation_error": "cross",
         "priority": "I",
         "duration_s": (f.rows - 1) as f64 * 0.01,
         "max_relative_position_error_m": 1e-6,
@@ -567,6 +569,14 @@ fn the_report_is_one_self_contained_page_with_the_table_and_the_figures() {
     assert!(html.contains("max_joint_acceleration_jump_rad_s2"));
     assert!(html.contains("max_joint_velocity_jump_rad_s"));
     assert!(html.contains("data-series=\"dqa1\""));
+    // Each case's facts name the controller's choices its summary records.
+    for fact in [
+        "activation: <b>smooth</b>",
+        "repulsion target: <b>centre</b>",
+        "orientation error: <b>cross</b>",
+    ] {
+        assert!(html.contains(fact), "{fact}");
+    }
 }
 
 /// `dir/summary.json` of a run with hard joint bounds: the keys `dualarm run` adds to it.
