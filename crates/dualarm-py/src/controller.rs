@@ -668,6 +668,10 @@ impl JointBound {
 ///         keeps `q + q̇·Δt` inside the position bounds.
 ///     max_velocity: the speed bound (rad/s or m/s) of the joints `joints` does not name (below
 ///         it, a model's speed limit holds).
+///     latency_periods: the control periods between sending a command and the joints moving by
+///         it (0: at once; at most 100): the position bounds are then kept at the position where
+///         the command starts to act, predicted from the commands sent before it (a robot with a
+///         delay would otherwise overshoot a bound and oscillate about it).
 ///
 /// Raises:
 ///     dualarm.ConfigError: a period, speed bound or entry out of range (the message names the
@@ -679,12 +683,14 @@ pub struct JointBounds {
     joints: Vec<(Py<PyAny>, String, LibJointBound)>,
     period_s: f64,
     max_velocity: f64,
+    latency_periods: usize,
 }
 
 impl JointBounds {
     /// The library's bounds for `rig`: the models' ranges narrowed by the entries.
     fn resolve(&self, py: Python<'_>, rig: &LibRig) -> PyResult<LibJointBounds> {
-        let mut bounds = LibJointBounds::from_rig(rig, self.period_s, self.max_velocity);
+        let mut bounds = LibJointBounds::from_rig(rig, self.period_s, self.max_velocity)
+            .with_latency(self.latency_periods);
         let mut given = vec![false; rig.dof()];
         for (joint, shown, bound) in &self.joints {
             let what = format!("bounds[{shown}]");
@@ -739,12 +745,18 @@ fn stacked_joint_name(rig: &LibRig, index: usize) -> String {
 #[pymethods]
 impl JointBounds {
     #[new]
-    #[pyo3(signature = (joints, period_s, max_velocity = 10.0))]
-    fn new(joints: &Bound<'_, PyDict>, period_s: f64, max_velocity: f64) -> PyResult<JointBounds> {
-        // The library's checks, on the period and on the default speed bound.
+    #[pyo3(signature = (joints, period_s, max_velocity = 10.0, latency_periods = 0))]
+    fn new(
+        joints: &Bound<'_, PyDict>,
+        period_s: f64,
+        max_velocity: f64,
+        latency_periods: usize,
+    ) -> PyResult<JointBounds> {
+        // The library's checks, on the period, the latency and the default speed bound.
         LibJointBounds {
             period_s,
             joints: Vec::new(),
+            latency_periods,
         }
         .validate(0)
         .map_err(|e| config_error(format!("bounds: {e}")))?;
@@ -770,7 +782,14 @@ impl JointBounds {
             joints: list,
             period_s,
             max_velocity,
+            latency_periods,
         })
+    }
+
+    /// The periods between sending a command and the joints moving by it.
+    #[getter]
+    fn latency_periods(&self) -> usize {
+        self.latency_periods
     }
 
     /// Δt (s).
@@ -787,10 +806,11 @@ impl JointBounds {
 
     fn __repr__(&self) -> String {
         format!(
-            "JointBounds({} joints given, period_s={}, max_velocity={})",
+            "JointBounds({} joints given, period_s={}, max_velocity={}, latency_periods={})",
             self.joints.len(),
             self.period_s,
-            self.max_velocity
+            self.max_velocity,
+            self.latency_periods
         )
     }
 }

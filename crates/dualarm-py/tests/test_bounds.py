@@ -312,6 +312,10 @@ def test_bad_bounds_name_the_arm_joint_and_field():
             JB(joints, period)
     with pytest.raises(dualarm.ConfigError, match=r"^bounds: max_velocity must be finite and > 0"):
         JB({}, 0.001, max_velocity=0.0)
+    with pytest.raises(dualarm.ConfigError, match=r"^bounds: latency_periods must be at most 100, got 101"):
+        JB({}, 0.001, latency_periods=101)
+    with pytest.raises(OverflowError):
+        JB({}, 0.001, latency_periods=-1)
     with pytest.raises(TypeError, match=r"bounds\[\('a', 0\)\]: expected a dualarm.JointBound, got tuple"):
         JB({("a", 0): (-1.0, 1.0, 1.0)}, 0.001)
     # Joints are resolved against the rig when the controller is built.
@@ -353,3 +357,32 @@ def test_set_previous_command_checks_its_argument():
     kept = bounded.hard_bounds
     assert np.all(kept["lower"] == -math.inf) and np.all(kept["upper"] == math.inf)
     assert np.all(kept["max_velocity"] == 10.0) and np.all(kept["max_acceleration"] == math.inf)
+
+
+def test_with_its_latency_a_delayed_joint_stops_at_its_bound():
+    """A robot that moves by each command two periods after it is sent, its joint q_A2 driven into
+    its bound: at the measured position the bound is crossed, with `latency_periods=2` it is not."""
+    planar = dualarm.load_model(MODELS / "planar3r.toml")
+    rig = dualarm.Rig([planar, planar], bases=[None, [2.0, 0.0, 0.0, 0.0, 0.0, 0.0]])
+    q0 = np.array([0.3, 1.2, -0.6, 0.3, 1.2, -0.6])
+    beyond = {}
+    for latency in (0, 2):
+        bounds = dualarm.JointBounds(
+            {("a", 1): dualarm.JointBound(-3.0, 1.3, 1.0)}, period_s=0.01, latency_periods=latency
+        )
+        assert bounds.latency_periods == latency
+        assert f"latency_periods={latency}" in repr(bounds)
+        task = dualarm.Task.posture("posture_a", [0, 1, 2], target=[0.3, 1.6, -0.6], gain=10.0)
+        controller = dualarm.Controller(rig, [task], bounds=bounds)
+        q = q0.copy()
+        in_flight = [np.zeros(6), np.zeros(6)]
+        worst = -math.inf
+        for k in range(300):
+            qdot, status = controller.step(q)
+            assert status.ok, f"step {k}: {status.outcome}"
+            in_flight.append(qdot.copy())
+            q = q + in_flight.pop(0) * 0.01
+            worst = max(worst, q[1] - 1.3)
+        beyond[latency] = worst
+    assert beyond[0] > 1e-3, beyond
+    assert -1e-3 < beyond[2] <= 1e-12, beyond

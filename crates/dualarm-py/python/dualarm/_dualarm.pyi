@@ -270,14 +270,20 @@ class JointBounds:
     :class:`JointBound` (whose positions narrow the model's range and whose speed replaces
     ``max_velocity``); a model's speed limit (:attr:`Model.max_velocities`) holds in both cases
     (the smaller speed wins); ``period_s`` is the control period Δt (s) the commands are sent at
-    (the box keeps ``q + qdot*period_s`` inside)."""
+    (the box keeps ``q + qdot*period_s`` inside); ``latency_periods`` the periods between sending
+    a command and the joints moving by it (the position bounds are then kept where the command
+    starts to act)."""
 
     def __init__(
         self,
         joints: Mapping[JointRef, JointBound],
         period_s: float,
         max_velocity: float = 10.0,
+        latency_periods: int = 0,
     ) -> None: ...
+    @property
+    def latency_periods(self) -> int:
+        """The periods between sending a command and the joints moving by it."""
     @property
     def period_s(self) -> float:
         """Δt (s)."""

@@ -215,6 +215,19 @@ pub(crate) fn build(file: ScenarioFile, path: &Path, options: &LoadOptions) -> R
     controller.inverse = inverse;
     controller.max_joint_speed = max_joint_speed;
     controller.bounds = b.hard_bounds(c.hard_bounds, &rig, &files, &names, max_joint_speed)?;
+    if let Some(d) = c.latency_periods {
+        let key = "controller.latency_periods";
+        let d = b.whole(d, ranges::LATENCY_PERIODS, key)? as usize;
+        match controller.bounds.as_mut() {
+            Some(bounds) => bounds.latency_periods = d,
+            None => {
+                return Err(b.invalid(
+                    key,
+                    "has an effect only with hard bounds (controller.hard_bounds = true, or a position bound from a model or an entry)",
+                ))
+            }
+        }
+    }
 
     // Initial configuration: the master first, then each held arm (possibly from its desired
     // relative pose).

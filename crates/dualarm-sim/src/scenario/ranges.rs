@@ -51,6 +51,13 @@ pub const MAX_DAMPING: ValueRange = ValueRange::closed(0.0, 10.0, "");
 /// `delay_periods` of the hardware model: `0..=10000` whole periods.
 pub const DELAY_PERIODS: (i64, i64) = (0, 10_000);
 
+/// `controller.latency_periods` of hard bounds: `0..=100` whole periods
+/// ([`dualarm::controller::JointBounds::MAX_LATENCY_PERIODS`]).
+pub const LATENCY_PERIODS: (i64, i64) = (
+    0,
+    dualarm::controller::JointBounds::MAX_LATENCY_PERIODS as i64,
+);
+
 /// `log.every_steps`: `1..=10⁹`.
 pub const EVERY_STEPS: (i64, i64) = (1, 1_000_000_000);
 
@@ -207,6 +214,7 @@ pub fn documented() -> Vec<(&'static str, String)> {
         ),
         ("controller.inverse.max_damping", MAX_DAMPING.to_string()),
         ("controller.max_joint_speed", MAX_SPEED.to_string()),
+        ("controller.latency_periods", whole(LATENCY_PERIODS)),
         (
             "robot.seed",
             "whole number in 0..=9223372036854775807".into(),

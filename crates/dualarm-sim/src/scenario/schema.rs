@@ -383,6 +383,9 @@ pub struct ControllerFile {
     /// Hard joint bounds kept by saturation in the null space (default: on where a model's joint
     /// range or a `joint_limits` entry gives a position bound).
     pub hard_bounds: Option<bool>,
+    /// With hard bounds: the periods between sending a command and the joints moving by it (the
+    /// position bounds are kept where the command starts to act); default 0.
+    pub latency_periods: Option<i64>,
     /// `relative` (the paper's stack) or `independent` (no relative task: each arm follows its
     /// own world trajectory, as two independent controllers would).
     #[serde(default)]

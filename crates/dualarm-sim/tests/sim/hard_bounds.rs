@@ -1,7 +1,7 @@
-//! The scenario contract of hard joint bounds: `[controller] hard_bounds`, `max_velocity` and
-//! `max_acceleration` on `joint_limits` entries, the bounds built from the models' ranges narrowed
-//! by the entries, the summary's keys; the hard versions of the paper's cases keep every bound where
-//! the soft ones do not.
+//! The scenario contract of hard joint bounds: `[controller] hard_bounds` and `latency_periods`,
+//! `max_velocity` and `max_acceleration` on `joint_limits` entries, the bounds built from the
+//! models' ranges narrowed by the entries, the summary's keys; the hard versions of the paper's
+//! cases keep every bound where the soft ones do not.
 
 use std::path::Path;
 
@@ -92,6 +92,25 @@ fn speed_and_acceleration_bounds_without_hard_bounds_are_refused_by_name() {
     let text = with_controller(&base(), "hard_bound = true");
     let e = Scenario::parse(&text, Path::new("bad.toml")).unwrap_err();
     assert!(e.to_string().contains("hard_bound"), "{e}");
+}
+
+/// `latency_periods` reaches the bounds; it is refused without hard bounds, and out of range, by
+/// name and line.
+#[test]
+fn the_latency_reaches_the_bounds_and_is_refused_without_them_by_name() {
+    let s = parse(&with_controller(&base(), "latency_periods = 3"));
+    assert_eq!(s.controller.bounds.as_ref().unwrap().latency_periods, 3);
+    assert_eq!(parse(&base()).controller.bounds.unwrap().latency_periods, 0);
+    let text = with_controller(&base(), "hard_bounds = false\nlatency_periods = 1");
+    assert_names(
+        &text,
+        "controller.latency_periods",
+        &["only with hard bounds", "(line "],
+    );
+    for bad in ["-1", "101"] {
+        let text = with_controller(&base(), &format!("latency_periods = {bad}"));
+        assert_names(&text, "controller.latency_periods", &["0..=100"]);
+    }
 }
 
 /// The test base with a faster line and a tight limit around q_A2's start (1.2 rad), without

@@ -529,6 +529,29 @@ fn three_lwr_under_physics_keep_the_relative_poses_and_barely_load_the_object() 
     assert_eq!(arms, ["a", "b", "c"]);
 }
 
+/// The robots of `three_lwr_limit.toml` move by a command a period after it is sent and their
+/// servos follow it about a period behind: with the scenario's `latency_periods = 2` the bound on
+/// q_A5 holds (its claim: within 0.5 mrad; measured 0), with the box at the measured position
+/// (`latency_periods = 0`) the joint overshoots it (measured 4.6 mrad).
+#[test]
+fn on_the_simulated_robots_the_bound_holds_with_their_latency_and_not_without() {
+    let text = std::fs::read_to_string(scenarios_dir().join("three_lwr_limit.toml")).unwrap();
+    assert!(text.contains("\nlatency_periods = 2\n"));
+    let path = scenarios_dir().join("three_lwr_limit_latency0.toml");
+    let without = text.replace("\nlatency_periods = 2\n", "\nlatency_periods = 0\n");
+    let scenario = Scenario::parse(&without, &path).unwrap_or_else(|e| panic!("{e}"));
+    let summary = run(&scenario);
+    assert!(summary.hard_bounds);
+    let crossed = summary.max_bound_violation_rad;
+    assert!(
+        crossed > 2e-3,
+        "without the latency the bound is crossed by only {crossed} rad"
+    );
+    let with = run(&load("three_lwr_limit.toml"));
+    let kept = with.max_bound_violation_rad;
+    assert!(kept <= 5e-4, "{kept}");
+}
+
 #[test]
 fn a_physics_scenario_names_the_arm_without_dynamics_the_stray_table_and_the_lone_arm() {
     let text = std::fs::read_to_string(scenarios_dir().join(THREE)).unwrap();
@@ -678,6 +701,11 @@ claims! {
     case_b_mujoco_independent_physics_sound => "caseB_independent.toml",
     case_b_mujoco_independent_loads_the_bar_more => "caseB_independent.toml",
     three_lwr_mujoco_physics_sound => "three_lwr_circle.toml",
+    three_lwr_limit_mujoco_physics_sound => "three_lwr_limit.toml",
+    three_lwr_limit_mujoco_bound_kept => "three_lwr_limit.toml",
+    three_lwr_limit_mujoco_object_held => "three_lwr_limit.toml",
+    three_lwr_limit_mujoco_independent_physics_sound => "three_lwr_limit_independent.toml",
+    three_lwr_limit_mujoco_independent_loads_the_object_more => "three_lwr_limit_independent.toml",
 }
 
 #[test]
@@ -689,7 +717,7 @@ fn every_checked_mujoco_claim_has_a_test_and_no_report_has_one() {
         .filter(|p| p.extension().is_some_and(|e| e == "toml"))
         .collect();
     files.sort();
-    assert_eq!(files.len(), 6, "{files:?}");
+    assert_eq!(files.len(), 8, "{files:?}");
     for path in files {
         let file = path.file_name().unwrap().to_str().unwrap().to_string();
         for e in Scenario::load(&path).unwrap().expectations {

@@ -200,7 +200,7 @@ fn a_misspelled_key_of_the_physics_table_is_named() {
 #[test]
 fn without_the_feature_a_physics_scenario_names_robot_model_and_how_to_enable_it() {
     let files = mujoco_files();
-    assert_eq!(files.len(), 6, "{files:?}");
+    assert_eq!(files.len(), 8, "{files:?}");
     for file in files {
         let e = Scenario::load(&file).unwrap_err();
         assert_eq!(e.key(), Some("robot.model"), "{e}");

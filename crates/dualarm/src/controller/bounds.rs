@@ -19,6 +19,14 @@
 //!   overshoot.) A command that respects it leaves a non-empty box at the next period: braking by
 //!   `a·Δt` is always admissible.
 //!
+//! **Latency.** A robot that starts to move by a command `d` periods after it was sent
+//! ([`JointBounds::latency_periods`]; `d = 0` for the ideal plant) is still executing the `d`
+//! commands sent before it. The position part then keeps the position where this command starts
+//! to act inside, `q̂ = q + Δt·(q̇₋₁ + … + q̇₋d)` from the commands sent, instead of the position `q`
+//! measured. Without it, the position bound `(q_max − q)/Δt` acts on a delayed joint as a dead-beat
+//! controller with a loop gain of one: the joint overshoots its bound and oscillates about it. A
+//! first-order servo lag of time constant τ adds about τ/Δt periods to `d`.
+//!
 //! A joint outside its position bounds (at the start, or pushed out by the robot) is brought back:
 //! its bound on the way back is `min((q_min − q)/Δt, v)`, so it returns at no more than its speed
 //! bound. When the position part and the command's own limits do not meet (a joint too fast to stop
@@ -144,6 +152,9 @@ pub enum BoundsError {
     /// A period that is not finite and positive.
     #[error("period_s must be finite and > 0, got {0}")]
     Period(f64),
+    /// A latency above [`JointBounds::MAX_LATENCY_PERIODS`].
+    #[error("latency_periods must be at most {max}, got {0}", max = JointBounds::MAX_LATENCY_PERIODS)]
+    Latency(usize),
     /// Not one entry per joint.
     #[error("one entry per joint of the rig ({expected}), got {got}")]
     Count {
@@ -170,16 +181,25 @@ pub struct JointBounds {
     pub period_s: f64,
     /// One entry per joint of the rig, stacked.
     pub joints: Vec<JointBound>,
+    /// d: the control periods between sending a command and the joints moving by it (0: at once;
+    /// at most [`JointBounds::MAX_LATENCY_PERIODS`]). With d > 0 the position bounds are kept at
+    /// the position where the command starts to act, predicted from the d commands sent before it
+    /// (module docs).
+    pub latency_periods: usize,
 }
 
 impl JointBounds {
+    /// The largest [`JointBounds::latency_periods`] accepted (a second at 100 Hz).
+    pub const MAX_LATENCY_PERIODS: usize = 100;
+
     /// The bounds of the rig's models: each joint's range (unbounded for a continuous joint), its
     /// speed bound `min(v_model, max_velocity)` with `v_model` the model's speed limit
     /// ([`crate::model::Joint::max_velocity`], `+∞` where the model gives none), no acceleration
-    /// bound. Narrow them by editing `joints`.
+    /// bound, no latency. Narrow them by editing `joints`.
     pub fn from_rig(rig: &Rig, period_s: f64, max_velocity: f64) -> JointBounds {
         JointBounds {
             period_s,
+            latency_periods: 0,
             joints: rig
                 .arms()
                 .iter()
@@ -194,10 +214,19 @@ impl JointBounds {
         }
     }
 
-    /// Checks the period and every joint against a rig of `dof` joints.
+    /// The same bounds for a robot that moves by a command `periods` periods after it is sent.
+    pub fn with_latency(mut self, periods: usize) -> JointBounds {
+        self.latency_periods = periods;
+        self
+    }
+
+    /// Checks the period, the latency and every joint against a rig of `dof` joints.
     pub fn validate(&self, dof: usize) -> Result<(), BoundsError> {
         if !(self.period_s.is_finite() && self.period_s > 0.0) {
             return Err(BoundsError::Period(self.period_s));
+        }
+        if self.latency_periods > JointBounds::MAX_LATENCY_PERIODS {
+            return Err(BoundsError::Latency(self.latency_periods));
         }
         if self.joints.len() != dof {
             return Err(BoundsError::Count {
@@ -380,7 +409,8 @@ fn next_down(x: f64) -> f64 {
     -next_up(-x)
 }
 
-/// The bounds of a running controller: the box of the current period and the previous command.
+/// The bounds of a running controller: the box of the current period, the previous command and,
+/// with a latency, the commands still on their way to the joints.
 #[derive(Clone, Debug)]
 pub(crate) struct BoundState {
     pub bounds: JointBounds,
@@ -388,6 +418,11 @@ pub(crate) struct BoundState {
     pub lower: Vec<f64>,
     pub upper: Vec<f64>,
     pub previous: Vec<f64>,
+    /// The last `latency_periods` commands sent (rows of n, a ring; `next` is the oldest row).
+    sent: Vec<f64>,
+    next: usize,
+    /// The predicted positions `q̂` (with a latency).
+    ahead: Vec<f64>,
 }
 
 impl BoundState {
@@ -399,17 +434,78 @@ impl BoundState {
             lower: vec![0.0; n],
             upper: vec![0.0; n],
             previous: vec![0.0; n],
+            sent: vec![0.0; n * bounds.latency_periods],
+            next: 0,
+            ahead: vec![0.0; n],
         }
     }
 
+    /// The box at the measured positions `q` (with a latency: at the predicted `q̂`; the joints
+    /// reported outside are those whose measured position is).
     pub fn update(&mut self, q: &[f64]) -> BoxReport {
-        self.bounds.velocity_box(
-            q,
+        let d = self.bounds.latency_periods;
+        if d == 0 || q.len() != self.ahead.len() {
+            return self.bounds.velocity_box(
+                q,
+                &self.previous,
+                self.max_speed,
+                &mut self.lower,
+                &mut self.upper,
+            );
+        }
+        let n = self.ahead.len();
+        let dt = self.bounds.period_s;
+        // q̂ = q + Δt·Σ of the commands in flight, oldest first.
+        self.ahead.copy_from_slice(q);
+        for k in 0..d {
+            let row = (self.next + k) % d;
+            for (a, v) in self
+                .ahead
+                .iter_mut()
+                .zip(&self.sent[row * n..(row + 1) * n])
+            {
+                *a += v * dt;
+            }
+        }
+        let mut report = self.bounds.velocity_box(
+            &self.ahead,
             &self.previous,
             self.max_speed,
             &mut self.lower,
             &mut self.upper,
-        )
+        );
+        report.outside = q
+            .iter()
+            .zip(&self.bounds.joints)
+            .filter(|(q, b)| **q < b.lower || **q > b.upper)
+            .count();
+        report
+    }
+
+    /// Records the command sent this period (zeros when the step failed): the acceleration bound's
+    /// previous command and, with a latency, the newest command in flight.
+    pub fn record(&mut self, command: Option<&[f64]>) {
+        match command {
+            Some(c) if c.len() == self.previous.len() => self.previous.copy_from_slice(c),
+            _ => self.previous.fill(0.0),
+        }
+        let d = self.bounds.latency_periods;
+        if d > 0 {
+            let n = self.previous.len();
+            let row = self.next;
+            self.sent[row * n..(row + 1) * n].copy_from_slice(&self.previous);
+            self.next = (row + 1) % d;
+        }
+    }
+
+    /// Takes `qdot` as the command the rig is executing: the previous command, and every command
+    /// in flight.
+    pub fn assume_executing(&mut self, qdot: &[f64]) {
+        self.previous.copy_from_slice(qdot);
+        let n = self.previous.len();
+        for row in self.sent.chunks_exact_mut(n.max(1)) {
+            row.copy_from_slice(qdot);
+        }
     }
 }
 
@@ -511,6 +607,84 @@ mod tests {
         assert_eq!(b.lower, -2.0);
         let b = joint_box(&bound, dt, 2.0, 1.005, 0.0);
         assert!((b.upper - (1.0 - 1.005) / dt).abs() < 1e-12);
+    }
+
+    /// With a latency of d periods the box is the one at `q + Δt·(sum of the last d commands)`;
+    /// older commands and a failed step's zero count as they should, and `outside` is measured.
+    #[test]
+    fn with_a_latency_the_box_is_that_of_the_predicted_position() {
+        let dt = 0.01;
+        let bounds = JointBounds {
+            period_s: dt,
+            joints: vec![JointBound::new(-1.0, 1.0, 2.0); 2],
+            latency_periods: 2,
+        };
+        let mut state = BoundState::new(&bounds, 10.0);
+        let (mut lower, mut upper) = ([0.0; 2], [0.0; 2]);
+        let commands = [[1.0, -0.5], [2.0, 0.25], [-1.5, 1.0]];
+        for c in &commands {
+            state.record(Some(c));
+        }
+        // In flight: the last two commands sent.
+        let q = [0.98, 1.004];
+        let ahead = [
+            q[0] + commands[1][0] * dt + commands[2][0] * dt,
+            q[1] + commands[1][1] * dt + commands[2][1] * dt,
+        ];
+        let report = state.update(&q);
+        let expected = bounds.velocity_box(&ahead, &commands[2], 10.0, &mut lower, &mut upper);
+        assert_eq!(
+            (state.lower.as_slice(), state.upper.as_slice()),
+            (&lower[..], &upper[..])
+        );
+        assert_eq!(expected.outside, 1, "predicted: q_2 {} is out", ahead[1]);
+        assert_eq!(report.outside, 1, "measured: q_2 {} is out", q[1]);
+        // A failed step sends zero: it counts as a command in flight.
+        state.record(None);
+        let ahead = [q[0] + commands[2][0] * dt, q[1] + commands[2][1] * dt];
+        state.update(&q);
+        bounds.velocity_box(&ahead, &[0.0; 2], 10.0, &mut lower, &mut upper);
+        assert_eq!(
+            (state.lower.as_slice(), state.upper.as_slice()),
+            (&lower[..], &upper[..])
+        );
+        // Taking over a moving rig: every command in flight is the one it executes.
+        state.assume_executing(&[0.5, 0.5]);
+        let ahead = [q[0] + 0.5 * dt + 0.5 * dt, q[1] + 0.5 * dt + 0.5 * dt];
+        state.update(&q);
+        bounds.velocity_box(&ahead, &[0.5; 2], 10.0, &mut lower, &mut upper);
+        assert_eq!(
+            (state.lower.as_slice(), state.upper.as_slice()),
+            (&lower[..], &upper[..])
+        );
+        // Without a latency, the measured position.
+        let mut plain = BoundState::new(
+            &JointBounds {
+                latency_periods: 0,
+                ..bounds.clone()
+            },
+            10.0,
+        );
+        plain.record(Some(&[1.0, 1.0]));
+        plain.update(&q);
+        bounds.velocity_box(&q, &[1.0; 2], 10.0, &mut lower, &mut upper);
+        assert_eq!(
+            (plain.lower.as_slice(), plain.upper.as_slice()),
+            (&lower[..], &upper[..])
+        );
+        // A latency above the largest is refused by name.
+        let e = JointBounds {
+            latency_periods: 101,
+            ..bounds
+        }
+        .validate(2)
+        .unwrap_err();
+        assert_eq!(e, BoundsError::Latency(101));
+        assert!(
+            e.to_string()
+                .contains("latency_periods must be at most 100"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -414,21 +414,19 @@ impl Controller {
     pub fn step(&mut self, q: &[f64], out: &mut [f64]) -> StepStatus {
         let status = self.step_inner(q, out);
         if let Some(bounds) = self.bounds.as_mut() {
-            // The acceleration bound of the next step is taken from the command sent (zero when
-            // the step failed: the robot is told to stop).
-            if status.outcome == StepOutcome::Ok && out.len() == bounds.previous.len() {
-                bounds.previous.copy_from_slice(out);
-            } else {
-                bounds.previous.fill(0.0);
-            }
+            // The acceleration bound of the next step is taken from the command sent, and so is
+            // the latency's prediction (zero when the step failed: the robot is told to stop).
+            let sent = (status.outcome == StepOutcome::Ok).then_some(&*out);
+            bounds.record(sent);
         }
         status
     }
 
     /// Sets the command the acceleration bound of the next step starts from (rad/s or m/s, one per
     /// joint; at construction it is zero: the rig at rest): e.g. the rig's measured velocities when
-    /// the controller takes over a moving rig. Never allocates. Without hard bounds it has no
-    /// effect.
+    /// the controller takes over a moving rig. With a latency ([`crate::controller::JointBounds::latency_periods`])
+    /// the commands still in flight are taken to be this one too. Never allocates. Without hard
+    /// bounds it has no effect.
     pub fn set_previous_command(&mut self, qdot: &[f64]) -> Result<(), TargetError> {
         let Some(bounds) = self.bounds.as_mut() else {
             return Ok(());
@@ -442,7 +440,7 @@ impl Controller {
         if !qdot.iter().all(|v| v.is_finite()) {
             return Err(TargetError::NonFinite);
         }
-        bounds.previous.copy_from_slice(qdot);
+        bounds.assume_executing(qdot);
         Ok(())
     }
 

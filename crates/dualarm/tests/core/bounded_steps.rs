@@ -398,3 +398,63 @@ fn bad_bounds_are_refused_by_name() {
         .is_err());
     assert!(controller.set_previous_command(&[0.1; 6]).is_ok());
 }
+
+/// A robot that moves by each command `d` periods after it is sent (a pure delay, as the
+/// simulator's hardware model): driven into a position bound, its joint overshoots the bound and
+/// swings about it when the box is computed at the measured position, and stays inside with
+/// `latency_periods = d` (the box kept at the position where the command starts to act).
+#[test]
+fn with_its_latency_a_delayed_joint_stops_at_its_bound() {
+    let arms = pair::planar();
+    let rig = Rig::from_pair(&arms);
+    let dt = 0.01;
+    for form in [HierarchyForm::Paper, HierarchyForm::Exact] {
+        for delay in [1usize, 2, 3] {
+            // The worst excursion past q_A2's upper bound, with and without the latency.
+            let mut beyond = [f64::NEG_INFINITY; 2];
+            for (case, latency) in [0, delay].into_iter().enumerate() {
+                let mut config = pair::config(&arms, true);
+                config.hierarchy = form;
+                let mut bounds = JointBounds::from_rig(&rig, dt, 1.0).with_latency(latency);
+                // q_A2 starts at 1.2 rad; the target below pulls it up into 1.3 rad.
+                bounds.joints[1].upper = 1.3;
+                config.bounds = Some(bounds);
+                let q_a = [0.3, 1.2, -0.6];
+                let q_b = [0.4, -1.0, 0.3];
+                let mut c = pair::cooperative(&arms, &config, &q_a, &q_b);
+                let mut q = pair::stacked(&q_a, &q_b);
+                let mut target = *pair::kinematics(&arms, &q_a, &q_b).world_from_a_tool();
+                target.translation.vector.x -= 0.6;
+                c.controller
+                    .set_pose_target(c.master, &target, &Twist::zeros())
+                    .unwrap();
+                // The commands on their way: the robot executes the one sent `delay` periods ago.
+                let mut in_flight = vec![[0.0; 6]; delay];
+                let mut out = [0.0; 6];
+                for k in 0..400 {
+                    let status = c.controller.step(&q, &mut out);
+                    assert_eq!(status.outcome, StepOutcome::Ok, "step {k}");
+                    // Outside means the measured position, whatever is predicted.
+                    assert_eq!(status.bounds.outside_joints, (q[1] > 1.3) as u16);
+                    let applied = in_flight.remove(0);
+                    in_flight.push(out);
+                    for i in 0..6 {
+                        q[i] += applied[i] * dt;
+                    }
+                    beyond[case] = beyond[case].max(q[1] - 1.3);
+                }
+            }
+            assert!(
+                beyond[0] > 1e-3,
+                "{form:?} delay {delay}: without the latency only {} past",
+                beyond[0]
+            );
+            // The bound is reached (the target lies beyond it), not crossed.
+            assert!(
+                beyond[1] > -1e-3 && beyond[1] <= 1e-12,
+                "{form:?} delay {delay}: {} past the bound with its latency",
+                beyond[1]
+            );
+        }
+    }
+}
