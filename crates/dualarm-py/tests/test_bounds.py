@@ -300,7 +300,7 @@ def test_bad_bounds_name_the_arm_joint_and_field():
     cases = [
         ({("b", 1): B(-1.0, 1.0, -2.0)}, 0.001, r"bounds\[\('b', 1\)\]: max_velocity must be finite and > 0, got -2"),
         ({("b", 1): B(-1.0, 1.0, math.inf)}, 0.001, r"bounds\[\('b', 1\)\]: max_velocity must be finite"),
-        ({("a", 0): B(1.0, -1.0, 1.0)}, 0.001, r"bounds\[\('a', 0\)\]: upper must be above lower, got -1"),
+        ({("a", 0): B(1.0, -1.0, 1.0)}, 0.001, r"bounds\[\('a', 0\)\]: upper must be at least lower, got -1"),
         ({4: B(math.nan, 1.0, 1.0)}, 0.001, r"bounds\[4\]: lower must be a number or -inf, got NaN"),
         ({4: B(-1.0, -math.inf, 1.0)}, 0.001, r"bounds\[4\]: upper must be a number or \+inf"),
         ({4: B(-1.0, 1.0, 1.0, 0.0)}, 0.001, r"bounds\[4\]: max_acceleration must be > 0 \(inf for none\), got 0"),

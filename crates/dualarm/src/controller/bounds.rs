@@ -58,8 +58,9 @@ impl JointBound {
         self
     }
 
-    /// Checks `lower < upper` (not NaN; infinite for none), `max_velocity` finite and > 0,
-    /// `max_acceleration` > 0 (infinite for none); the error names the field.
+    /// Checks `lower ≤ upper` (not NaN; infinite for none; `lower == upper` locks the joint: its
+    /// box is `[0, 0]` at that position), `max_velocity` finite and > 0, `max_acceleration` > 0
+    /// (infinite for none); the error names the field.
     pub fn validate(&self) -> Result<(), BoundError> {
         if self.lower.is_nan() || self.lower == f64::INFINITY {
             return Err(BoundError {
@@ -75,11 +76,11 @@ impl JointBound {
                 expected: "a number or +inf",
             });
         }
-        if self.upper <= self.lower {
+        if self.upper < self.lower {
             return Err(BoundError {
                 field: BoundField::Upper,
                 value: self.upper,
-                expected: "above lower",
+                expected: "at least lower",
             });
         }
         if !(self.max_velocity.is_finite() && self.max_velocity > 0.0) {

@@ -388,3 +388,95 @@ fn bad_bounds_are_refused_by_name() {
         .is_err());
     assert!(controller.set_previous_command(&[0.1; 6]).is_ok());
 }
+
+/// Regression: a joint whose bounds meet (`lower == upper`, a joint locked in place, which the DH
+/// and URDF loaders accept) was refused ("upper must be above lower"), so that a model with one
+/// made no controller with hard bounds (and a scenario, whose hard bounds default to on, no run).
+/// Its box is `[0, 0]`: it is held still while the others move.
+#[test]
+fn a_joint_whose_bounds_meet_is_held_still() {
+    use dualarm::kinematics::Arm;
+    use dualarm::model::dh::parse_dh_toml;
+    let locked = parse_dh_toml(
+        r#"
+name = "planar3r_locked"
+convention = "standard"
+[[joints]]
+name = "q1"
+a = 1.0
+alpha = 0.0
+d = 0.0
+theta = 0.0
+[[joints]]
+name = "q2"
+a = 1.0
+alpha = 0.0
+d = 0.0
+theta = 0.0
+lower = 1.2
+upper = 1.2
+[[joints]]
+name = "q3"
+a = 0.5
+alpha = 0.0
+d = 0.0
+theta = 0.0
+"#,
+        std::path::Path::new("planar3r_locked.toml"),
+    )
+    .unwrap();
+    let planar = pair::planar();
+    let arms = DualArm {
+        a: Arm {
+            model: locked,
+            world_from_base: planar.a.world_from_base,
+        },
+        b: planar.b,
+    };
+    let rig = Rig::from_pair(&arms);
+    for form in [HierarchyForm::Paper, HierarchyForm::Exact] {
+        for accel in [None, Some(5.0)] {
+            let mut config = pair::config(&arms, true);
+            config.hierarchy = form;
+            // The master's tool position only: with q_A2 locked, five joints for five rows.
+            config.master_components = dualarm::spatial::Components::PLANAR_POSITION;
+            let mut bounds = JointBounds::from_rig(&rig, 0.01, 0.5);
+            assert_eq!((bounds.joints[1].lower, bounds.joints[1].upper), (1.2, 1.2));
+            if let Some(a) = accel {
+                for b in &mut bounds.joints {
+                    b.max_acceleration = a;
+                }
+            }
+            config.bounds = Some(bounds);
+            // (Not q_A3 = -0.6: there A's joints 1 and 3 and its tool are nearly in line, so that
+            // q_A1 and q_A3 alone can hardly move the tool.)
+            let q_a = [0.3, 1.2, 0.5];
+            let q_b = [0.4, -1.0, 0.3];
+            let mut c = pair::cooperative(&arms, &config, &q_a, &q_b);
+            let mut target = *pair::kinematics(&arms, &q_a, &q_b).world_from_a_tool();
+            target.translation.vector.y += 0.1;
+            c.controller
+                .set_pose_target(c.master, &target, &Twist::zeros())
+                .unwrap();
+            let start = pair::stacked(&q_a, &q_b);
+            let mut q = start.clone();
+            let mut out = [0.0; 6];
+            let mut moved = 0.0f64;
+            for k in 0..200 {
+                let status = c.controller.step(&q, &mut out);
+                assert_eq!(status.outcome, StepOutcome::Ok, "{form:?} step {k}");
+                assert!(status.bounds.feasible, "{form:?} step {k}");
+                assert_eq!(out[1], 0.0, "{form:?} step {k}: the locked joint moves");
+                for i in 0..6 {
+                    q[i] += out[i] * 0.01;
+                }
+                for i in [0, 2, 3, 4, 5] {
+                    moved = moved.max((q[i] - start[i]).abs());
+                }
+            }
+            assert_eq!(q[1], 1.2);
+            // The other joints still follow the target.
+            assert!(moved > 0.01, "{form:?}: nothing moved ({moved})");
+        }
+    }
+}
