@@ -249,8 +249,10 @@ impl JointBounds {
 /// What [`JointBounds::velocity_box`] found.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub struct BoxReport {
-    /// Joints whose position part and own limits did not meet (the box is then the point of the
-    /// command's own limits nearest to the position part).
+    /// Joints whose box was empty: the position part and the command's own limits did not meet
+    /// (the box is then the point of the command's own limits nearest to the position part), or
+    /// the own limits themselves did not (a previous command beyond the speed bound by more than
+    /// `a·Δt`: the box is the speed bound on its side).
     pub infeasible: usize,
     /// Joints outside their position bounds.
     pub outside: usize,
@@ -275,15 +277,18 @@ pub(crate) fn joint_box(
     let step = bound.max_acceleration * dt; // a·Δt, +∞ without an acceleration bound
                                             // The command's own limits: speed and acceleration.
     let (mut own_lower, mut own_upper) = (-speed, speed);
+    let mut own_empty = false;
     if step.is_finite() {
         own_lower = own_lower.max(previous - step);
         own_upper = own_upper.min(previous + step);
         if own_lower > own_upper {
             // A previous command beyond the speed bound by more than a·Δt (set from outside):
-            // the speed bound wins.
+            // the speed bound wins, and the box is empty (the command breaks the acceleration
+            // bound).
             let edge = if previous > 0.0 { speed } else { -speed };
             own_lower = edge;
             own_upper = edge;
+            own_empty = true;
         }
     }
     // The position part (with braking under an acceleration bound).
@@ -325,7 +330,7 @@ pub(crate) fn joint_box(
         JointBox {
             lower,
             upper,
-            feasible: true,
+            feasible: !own_empty,
             outside,
         }
     } else {

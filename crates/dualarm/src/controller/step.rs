@@ -59,7 +59,9 @@ pub struct BoundsStatus {
     /// [`StepStatus::levels`]).
     pub active: bool,
     /// Whether every joint's box was non-empty. `false`: some joint could not keep its position
-    /// bound within its speed and acceleration bounds (it got their nearest admissible velocity).
+    /// bound within its speed and acceleration bounds (it got their nearest admissible velocity),
+    /// or its previous command lay beyond its speed bound by more than `a·Δt` (it got its speed
+    /// bound, a larger change than `a·Δt`).
     pub feasible: bool,
     /// The joints whose box was empty.
     pub infeasible_joints: u16,

@@ -480,3 +480,51 @@ theta = 0.0
         }
     }
 }
+
+/// Regression: a previous command beyond the speed bound by more than `a·Δt` (set from outside, e.g.
+/// a rig measured moving faster than its bound) leaves no command that keeps both the speed and the
+/// acceleration bound; the speed bound wins, and the command jumps by more than `a·Δt`. The step
+/// reported the box feasible all the same, so that a loop trusting `feasible` took the jump for an
+/// admissible change. The joint's box is empty: it counts as infeasible.
+#[test]
+fn a_previous_command_beyond_the_speed_bound_makes_the_box_infeasible() {
+    use dualarm::controller::JointBound;
+    let bound = JointBound::new(-1.0, 1.0, 1.0).with_acceleration(10.0);
+    let bounds = JointBounds {
+        period_s: 0.01, // a·Δt = 0.1
+        joints: vec![bound; 2],
+    };
+    let (mut lower, mut upper) = ([0.0; 2], [0.0; 2]);
+    // Joint 0 at 5 rad/s, joint 1 within a·Δt of its speed bound.
+    let report = bounds.velocity_box(&[0.0, 0.0], &[5.0, 1.05], 10.0, &mut lower, &mut upper);
+    assert_eq!((lower[0], upper[0]), (1.0, 1.0));
+    assert!((lower[1] - 0.95).abs() < 1e-15 && upper[1] == 1.0);
+    assert_eq!(report.infeasible, 1, "{report:?}");
+    assert_eq!(report.outside, 0);
+
+    // Through the controller.
+    let arms = pair::planar();
+    let rig = Rig::from_pair(&arms);
+    let mut config = pair::config(&arms, true);
+    let mut bounds = JointBounds::from_rig(&rig, 0.01, 1.0);
+    for b in &mut bounds.joints {
+        b.max_acceleration = 10.0;
+    }
+    config.bounds = Some(bounds);
+    let q_a = [0.3, 1.2, 0.5];
+    let q_b = [0.4, -1.0, 0.3];
+    let mut c = pair::cooperative(&arms, &config, &q_a, &q_b);
+    let q = pair::stacked(&q_a, &q_b);
+    let mut out = [0.0; 6];
+    c.controller
+        .set_previous_command(&[-4.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+        .unwrap();
+    let status = c.controller.step(&q, &mut out);
+    assert_eq!(status.outcome, StepOutcome::Ok);
+    assert_eq!(out[0], -1.0);
+    assert!(!status.bounds.feasible, "{:?}", status.bounds);
+    assert_eq!(status.bounds.infeasible_joints, 1);
+    // From then on the command is within a·Δt of the previous one: feasible again.
+    let status = c.controller.step(&q, &mut out);
+    assert!(status.bounds.feasible, "{:?}", status.bounds);
+}
