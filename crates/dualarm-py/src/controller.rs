@@ -807,7 +807,8 @@ impl JointBounds {
 ///     infeasible_joints: the joints whose box was empty.
 ///     outside_joints: the joints outside their position bounds at this step (being brought back).
 ///     at_edge: the joints at an edge of their box in the command sent.
-///     min_scale: the smallest scale over the levels and the term below them (1: every level fits).
+///     min_scale: the smallest scale over the levels and the term below them (1: every level fits;
+///         0 in a failed step, whose command is zero).
 #[pyclass(module = "dualarm", name = "BoundsStatus", frozen)]
 pub struct BoundsStatus {
     status: LibBoundsStatus,

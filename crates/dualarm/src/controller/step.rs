@@ -69,7 +69,8 @@ pub struct BoundsStatus {
     pub outside_joints: u16,
     /// The joints at an edge of their box in the command sent.
     pub at_edge: u16,
-    /// The smallest scale over the levels and the term below them (1: every level fits).
+    /// The smallest scale over the levels and the term below them (1: every level fits; 0 in a
+    /// failed step, whose command is zero).
     pub min_scale: f64,
 }
 
@@ -412,9 +413,10 @@ impl Controller {
     /// One control step: joint positions `q` of the whole rig (stacked, rad or m) → joint
     /// velocities written into `out` (same length, rad/s or m/s). Never allocates, never panics; on
     /// a wrong length, a non-finite position or a task without a valid target it writes zeros and
-    /// says so in the status.
+    /// says so in the status (with hard bounds, a failed step reports every level's scale and
+    /// `bounds.min_scale` as 0: the zero command holds nothing of them).
     pub fn step(&mut self, q: &[f64], out: &mut [f64]) -> StepStatus {
-        let status = self.step_inner(q, out);
+        let mut status = self.step_inner(q, out);
         if let Some(bounds) = self.bounds.as_mut() {
             // The acceleration bound of the next step is taken from the command sent (zero when
             // the step failed: the robot is told to stop).
@@ -422,6 +424,16 @@ impl Controller {
                 bounds.previous.copy_from_slice(out);
             } else {
                 bounds.previous.fill(0.0);
+                // The zero command holds nothing of any level: say so rather than leave the
+                // defaults (scale 1: "the level fits") or a solve's report of a command not sent.
+                let count = status.level_count.min(MAX_LEVELS);
+                for level in &mut status.levels[..count] {
+                    level.scale = 0.0;
+                    level.saturated = 0;
+                }
+                status.bounds.active = false;
+                status.bounds.at_edge = 0;
+                status.bounds.min_scale = 0.0;
             }
         }
         status

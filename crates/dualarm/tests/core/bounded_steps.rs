@@ -528,3 +528,52 @@ fn a_previous_command_beyond_the_speed_bound_makes_the_box_infeasible() {
     let status = c.controller.step(&q, &mut out);
     assert!(status.bounds.feasible, "{:?}", status.bounds);
 }
+
+/// Regression: a failed step (here a non-finite joint position) sends zero, so that no level
+/// contributed anything, yet its status said every level fit (each level's `scale` 1,
+/// `bounds.min_scale` 1) after a step in which the bounds had scaled them. A failed step under hard
+/// bounds reports scale 0 for every level, no joint at an edge and saturation in the null space not
+/// run, as the simulator's log already writes it.
+#[test]
+fn a_failed_step_reports_that_no_level_contributed() {
+    let arms = pair::planar();
+    let rig = Rig::from_pair(&arms);
+    let mut config = pair::config(&arms, true);
+    config.bounds = Some(JointBounds::from_rig(&rig, 0.01, 0.05));
+    let q_a = [0.3, 1.2, 0.5];
+    let q_b = [0.4, -1.0, 0.3];
+    let mut c = pair::cooperative(&arms, &config, &q_a, &q_b);
+    let mut target = *pair::kinematics(&arms, &q_a, &q_b).world_from_a_tool();
+    target.translation.vector.y += 0.5;
+    c.controller
+        .set_pose_target(c.master, &target, &Twist::zeros())
+        .unwrap();
+    let q = pair::stacked(&q_a, &q_b);
+    let mut out = [0.0; 6];
+    let status = c.controller.step(&q, &mut out);
+    assert_eq!(status.outcome, StepOutcome::Ok);
+    assert!(
+        status.bounds.active && status.bounds.at_edge > 0,
+        "{status:?}"
+    );
+    assert!(status.levels()[1].scale < 1.0, "{status:?}");
+    let mut bad = q.clone();
+    bad[2] = f64::NAN;
+    let status = c.controller.step(&bad, &mut out);
+    assert_eq!(status.outcome, StepOutcome::NonFiniteInput);
+    assert_eq!(out, [0.0; 6]);
+    assert!(status.bounds.enabled);
+    assert_eq!(status.bounds.min_scale, 0.0, "{:?}", status.bounds);
+    assert_eq!(status.bounds.at_edge, 0);
+    assert!(!status.bounds.active);
+    for level in status.levels() {
+        assert_eq!((level.scale, level.saturated), (0.0, 0), "{level:?}");
+    }
+    let status = c.controller.step(&q[..5], &mut out);
+    assert_eq!(status.outcome, StepOutcome::WrongLength);
+    assert_eq!(status.bounds.min_scale, 0.0, "{:?}", status.bounds);
+    // A step that succeeds again reports its own scales.
+    let status = c.controller.step(&q, &mut out);
+    assert_eq!(status.outcome, StepOutcome::Ok);
+    assert!(status.bounds.min_scale > 0.0, "{:?}", status.bounds);
+}
