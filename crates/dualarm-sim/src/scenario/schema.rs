@@ -466,7 +466,7 @@ impl<'de> Deserialize<'de> for HardwareFile {
                         }
                         out.seed = Some(map.next_value()?);
                     } else {
-                        let arm = map.next_value::<ArmHardwareFile>()?;
+                        let arm = map.next_value_seed(ArmTable(&key))?;
                         if out.arms.insert(key.clone(), arm).is_some() {
                             return Err(de::Error::custom(format!("duplicate arm `{key}`")));
                         }
@@ -476,6 +476,59 @@ impl<'de> Deserialize<'de> for HardwareFile {
             }
         }
         deserializer.deserialize_map(HardwareVisitor)
+    }
+}
+
+/// The value at a key of `[robot]` other than `model` and `seed`: an arm's table `[robot.NAME]`;
+/// anything else is an unknown key of `[robot]` (often an arm's key written outside its table).
+struct ArmTable<'a>(&'a str);
+
+impl ArmTable<'_> {
+    fn unknown<E: de::Error>(&self) -> E {
+        E::custom(format!(
+            "unknown key `{}`: [robot] with model = \"hardware\" takes `model`, `seed` and one \
+             table per arm, [robot.NAME] (e.g. [robot.a]); an arm's keys (`time_constant_s`, \
+             `delay_periods`, `max_joint_velocity`, `noise_std`) go in its table",
+            self.0
+        ))
+    }
+}
+
+impl<'de> de::DeserializeSeed<'de> for ArmTable<'_> {
+    type Value = ArmHardwareFile;
+    fn deserialize<D: Deserializer<'de>>(
+        self,
+        deserializer: D,
+    ) -> Result<ArmHardwareFile, D::Error> {
+        deserializer.deserialize_any(self)
+    }
+}
+
+impl<'de> Visitor<'de> for ArmTable<'_> {
+    type Value = ArmHardwareFile;
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        write!(f, "an arm's table [robot.{}]", self.0)
+    }
+    fn visit_map<A: de::MapAccess<'de>>(self, map: A) -> Result<ArmHardwareFile, A::Error> {
+        ArmHardwareFile::deserialize(de::value::MapAccessDeserializer::new(map))
+    }
+    fn visit_bool<E: de::Error>(self, _: bool) -> Result<ArmHardwareFile, E> {
+        Err(self.unknown())
+    }
+    fn visit_i64<E: de::Error>(self, _: i64) -> Result<ArmHardwareFile, E> {
+        Err(self.unknown())
+    }
+    fn visit_u64<E: de::Error>(self, _: u64) -> Result<ArmHardwareFile, E> {
+        Err(self.unknown())
+    }
+    fn visit_f64<E: de::Error>(self, _: f64) -> Result<ArmHardwareFile, E> {
+        Err(self.unknown())
+    }
+    fn visit_str<E: de::Error>(self, _: &str) -> Result<ArmHardwareFile, E> {
+        Err(self.unknown())
+    }
+    fn visit_seq<A: SeqAccess<'de>>(self, _: A) -> Result<ArmHardwareFile, A::Error> {
+        Err(self.unknown())
     }
 }
 

@@ -579,3 +579,25 @@ fn documented_range_ends_are_enforced() {
         assert_eq!(e.key(), Some(key), "{e}");
     }
 }
+
+// Defect: an arm's key written in `[robot]` itself (or a misspelled `seed`) was read as an arm's
+// table and refused with "invalid type: integer `1`, expected struct ArmHardwareFile": the name of
+// a Rust type, no word of what the key should be or where it belongs.
+
+#[test]
+fn a_non_table_key_of_the_hardware_robot_says_where_arm_keys_go() {
+    for (key, value) in [("delay_periods", "1"), ("noise_std", "0.001"), ("sed", "3")] {
+        let text = base().replace(
+            "model = \"ideal\"",
+            &format!("model = \"hardware\"\n{key} = {value}"),
+        );
+        let line = format!("line {}", line_of(&text, &format!("{key} = {value}")));
+        let message = error_of(&text).to_string();
+        assert!(!message.contains("ArmHardwareFile"), "{message}");
+        assert_names(
+            &text,
+            &format!("robot.{key}"),
+            &["unknown key", "seed", "[robot.NAME]", "[robot.a]", &line],
+        );
+    }
+}
