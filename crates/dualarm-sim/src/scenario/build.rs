@@ -99,6 +99,12 @@ pub(crate) fn build(file: ScenarioFile, path: &Path, options: &LoadOptions) -> R
         ));
     }
     let task_components = b.components(file.task.components.as_deref(), "task.components")?;
+    if task_components.count() == 0 {
+        return Err(b.invalid(
+            "task.components",
+            "the master's task needs at least one component of x, y, z, rx, ry, rz",
+        ));
+    }
     if files[master].projector_components.is_some() {
         return Err(b.invalid(
             format!("arms.{master_name}.projector_components"),

@@ -601,3 +601,17 @@ fn a_non_table_key_of_the_hardware_robot_says_where_arm_keys_go() {
         );
     }
 }
+
+// Defect: an empty `task.components` was refused by the controller's stack check, and its key
+// came back as `task` with the line of the `[task]` header, not `task.components` (an empty
+// `relative.components` was already named by its key).
+
+#[test]
+fn an_empty_master_task_is_named_by_its_components_key() {
+    let text = base().replace(
+        "[task]\ncomponents = [\"x\", \"y\", \"rz\"]",
+        "[task]\ncomponents = []",
+    );
+    let line = format!("line {}", line_of(&text, "components = []"));
+    assert_names(&text, "task.components", &["at least one component", &line]);
+}
