@@ -461,7 +461,9 @@ impl Controller {
     }
 
     /// The box of admissible joint velocities of the last step (lower, upper; rad/s or m/s), or
-    /// `None` without hard bounds.
+    /// `None` without hard bounds. A step that failed before computing its box (wrong length,
+    /// non-finite position, missing target) leaves the box of the step before, which the zero it
+    /// sent need not lie in.
     pub fn velocity_box(&self) -> Option<(&[f64], &[f64])> {
         self.bounds
             .as_ref()
