@@ -598,6 +598,47 @@ impl<'de, A: Deserialize<'de>> Visitor<'de> for ArmTable<'_, A> {
     fn visit_map<M: de::MapAccess<'de>>(self, map: M) -> Result<A, M::Error> {
         A::deserialize(de::value::MapAccessDeserializer::new(map))
     }
+    // A value that is not a table: an unknown key of [robot] (often an arm's key written outside
+    // its table, or a misspelled own key), said so rather than as a type mismatch.
+    fn visit_bool<E: de::Error>(self, _: bool) -> Result<A, E> {
+        Err(self.unknown())
+    }
+    fn visit_i64<E: de::Error>(self, _: i64) -> Result<A, E> {
+        Err(self.unknown())
+    }
+    fn visit_u64<E: de::Error>(self, _: u64) -> Result<A, E> {
+        Err(self.unknown())
+    }
+    fn visit_f64<E: de::Error>(self, _: f64) -> Result<A, E> {
+        Err(self.unknown())
+    }
+    fn visit_str<E: de::Error>(self, _: &str) -> Result<A, E> {
+        Err(self.unknown())
+    }
+    fn visit_seq<S: SeqAccess<'de>>(self, _: S) -> Result<A, S::Error> {
+        Err(self.unknown())
+    }
+}
+
+impl<'de, A: Deserialize<'de>> ArmTable<'_, A> {
+    fn unknown<E: de::Error>(&self) -> E {
+        let mut arm_keys: &'static [&'static str] = &[];
+        // Only records the fields (the result is the error that stops `A` there).
+        let _ = A::deserialize(FieldNames(&mut arm_keys));
+        let quoted = |keys: &[&str]| {
+            keys.iter()
+                .map(|k| format!("`{k}`"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        E::custom(format!(
+            "unknown key `{}`: [robot] takes `model`, {} and one table per arm, [robot.NAME] \
+             (e.g. [robot.a]); an arm's keys ({}) go in its table",
+            self.name,
+            quoted(self.own),
+            quoted(arm_keys)
+        ))
+    }
 }
 
 /// `[robot.NAME]` of the hardware model.

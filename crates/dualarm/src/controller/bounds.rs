@@ -66,8 +66,9 @@ impl JointBound {
         self
     }
 
-    /// Checks `lower < upper` (not NaN; infinite for none), `max_velocity` finite and > 0,
-    /// `max_acceleration` > 0 (infinite for none); the error names the field.
+    /// Checks `lower ≤ upper` (not NaN; infinite for none; `lower == upper` locks the joint: its
+    /// box is `[0, 0]` at that position), `max_velocity` finite and > 0, `max_acceleration` > 0
+    /// (infinite for none); the error names the field.
     pub fn validate(&self) -> Result<(), BoundError> {
         if self.lower.is_nan() || self.lower == f64::INFINITY {
             return Err(BoundError {
@@ -83,11 +84,11 @@ impl JointBound {
                 expected: "a number or +inf",
             });
         }
-        if self.upper <= self.lower {
+        if self.upper < self.lower {
             return Err(BoundError {
                 field: BoundField::Upper,
                 value: self.upper,
-                expected: "above lower",
+                expected: "at least lower",
             });
         }
         if !(self.max_velocity.is_finite() && self.max_velocity > 0.0) {
@@ -277,8 +278,10 @@ impl JointBounds {
 /// What [`JointBounds::velocity_box`] found.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub struct BoxReport {
-    /// Joints whose position part and own limits did not meet (the box is then the point of the
-    /// command's own limits nearest to the position part).
+    /// Joints whose box was empty: the position part and the command's own limits did not meet
+    /// (the box is then the point of the command's own limits nearest to the position part), or
+    /// the own limits themselves did not (a previous command beyond the speed bound by more than
+    /// `a·Δt`: the box is the speed bound on its side).
     pub infeasible: usize,
     /// Joints outside their position bounds.
     pub outside: usize,
@@ -303,15 +306,18 @@ pub(crate) fn joint_box(
     let step = bound.max_acceleration * dt; // a·Δt, +∞ without an acceleration bound
                                             // The command's own limits: speed and acceleration.
     let (mut own_lower, mut own_upper) = (-speed, speed);
+    let mut own_empty = false;
     if step.is_finite() {
         own_lower = own_lower.max(previous - step);
         own_upper = own_upper.min(previous + step);
         if own_lower > own_upper {
             // A previous command beyond the speed bound by more than a·Δt (set from outside):
-            // the speed bound wins.
+            // the speed bound wins, and the box is empty (the command breaks the acceleration
+            // bound).
             let edge = if previous > 0.0 { speed } else { -speed };
             own_lower = edge;
             own_upper = edge;
+            own_empty = true;
         }
     }
     // The position part (with braking under an acceleration bound).
@@ -353,7 +359,7 @@ pub(crate) fn joint_box(
         JointBox {
             lower,
             upper,
-            feasible: true,
+            feasible: !own_empty,
             outside,
         }
     } else {

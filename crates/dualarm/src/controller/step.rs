@@ -59,7 +59,9 @@ pub struct BoundsStatus {
     /// [`StepStatus::levels`]).
     pub active: bool,
     /// Whether every joint's box was non-empty. `false`: some joint could not keep its position
-    /// bound within its speed and acceleration bounds (it got their nearest admissible velocity).
+    /// bound within its speed and acceleration bounds (it got their nearest admissible velocity),
+    /// or its previous command lay beyond its speed bound by more than `a·Δt` (it got its speed
+    /// bound, a larger change than `a·Δt`).
     pub feasible: bool,
     /// The joints whose box was empty.
     pub infeasible_joints: u16,
@@ -67,7 +69,8 @@ pub struct BoundsStatus {
     pub outside_joints: u16,
     /// The joints at an edge of their box in the command sent.
     pub at_edge: u16,
-    /// The smallest scale over the levels and the term below them (1: every level fits).
+    /// The smallest scale over the levels and the term below them (1: every level fits; 0 in a
+    /// failed step, whose command is zero).
     pub min_scale: f64,
 }
 
@@ -410,14 +413,27 @@ impl Controller {
     /// One control step: joint positions `q` of the whole rig (stacked, rad or m) → joint
     /// velocities written into `out` (same length, rad/s or m/s). Never allocates, never panics; on
     /// a wrong length, a non-finite position or a task without a valid target it writes zeros and
-    /// says so in the status.
+    /// says so in the status (with hard bounds, a failed step reports every level's scale and
+    /// `bounds.min_scale` as 0: the zero command holds nothing of them).
     pub fn step(&mut self, q: &[f64], out: &mut [f64]) -> StepStatus {
-        let status = self.step_inner(q, out);
+        let mut status = self.step_inner(q, out);
         if let Some(bounds) = self.bounds.as_mut() {
             // The acceleration bound of the next step is taken from the command sent, and so is
             // the latency's prediction (zero when the step failed: the robot is told to stop).
-            let sent = (status.outcome == StepOutcome::Ok).then_some(&*out);
-            bounds.record(sent);
+            let ok = status.outcome == StepOutcome::Ok;
+            bounds.record(ok.then_some(&*out));
+            if !ok {
+                // The zero command holds nothing of any level: say so rather than leave the
+                // defaults (scale 1: "the level fits") or a solve's report of a command not sent.
+                let count = status.level_count.min(MAX_LEVELS);
+                for level in &mut status.levels[..count] {
+                    level.scale = 0.0;
+                    level.saturated = 0;
+                }
+                status.bounds.active = false;
+                status.bounds.at_edge = 0;
+                status.bounds.min_scale = 0.0;
+            }
         }
         status
     }
@@ -445,7 +461,9 @@ impl Controller {
     }
 
     /// The box of admissible joint velocities of the last step (lower, upper; rad/s or m/s), or
-    /// `None` without hard bounds.
+    /// `None` without hard bounds. A step that failed before computing its box (wrong length,
+    /// non-finite position, missing target) leaves the box of the step before, which the zero it
+    /// sent need not lie in.
     pub fn velocity_box(&self) -> Option<(&[f64], &[f64])> {
         self.bounds
             .as_ref()

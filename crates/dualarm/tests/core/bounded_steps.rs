@@ -458,3 +458,193 @@ fn with_its_latency_a_delayed_joint_stops_at_its_bound() {
         }
     }
 }
+
+/// Regression: a joint whose bounds meet (`lower == upper`, a joint locked in place, which the DH
+/// and URDF loaders accept) was refused ("upper must be above lower"), so that a model with one
+/// made no controller with hard bounds (and a scenario, whose hard bounds default to on, no run).
+/// Its box is `[0, 0]`: it is held still while the others move.
+#[test]
+fn a_joint_whose_bounds_meet_is_held_still() {
+    use dualarm::kinematics::Arm;
+    use dualarm::model::dh::parse_dh_toml;
+    let locked = parse_dh_toml(
+        r#"
+name = "planar3r_locked"
+convention = "standard"
+[[joints]]
+name = "q1"
+a = 1.0
+alpha = 0.0
+d = 0.0
+theta = 0.0
+[[joints]]
+name = "q2"
+a = 1.0
+alpha = 0.0
+d = 0.0
+theta = 0.0
+lower = 1.2
+upper = 1.2
+[[joints]]
+name = "q3"
+a = 0.5
+alpha = 0.0
+d = 0.0
+theta = 0.0
+"#,
+        std::path::Path::new("planar3r_locked.toml"),
+    )
+    .unwrap();
+    let planar = pair::planar();
+    let arms = DualArm {
+        a: Arm {
+            model: locked,
+            world_from_base: planar.a.world_from_base,
+        },
+        b: planar.b,
+    };
+    let rig = Rig::from_pair(&arms);
+    for form in [HierarchyForm::Paper, HierarchyForm::Exact] {
+        for accel in [None, Some(5.0)] {
+            let mut config = pair::config(&arms, true);
+            config.hierarchy = form;
+            // The master's tool position only: with q_A2 locked, five joints for five rows.
+            config.master_components = dualarm::spatial::Components::PLANAR_POSITION;
+            let mut bounds = JointBounds::from_rig(&rig, 0.01, 0.5);
+            assert_eq!((bounds.joints[1].lower, bounds.joints[1].upper), (1.2, 1.2));
+            if let Some(a) = accel {
+                for b in &mut bounds.joints {
+                    b.max_acceleration = a;
+                }
+            }
+            config.bounds = Some(bounds);
+            // (Not q_A3 = -0.6: there A's joints 1 and 3 and its tool are nearly in line, so that
+            // q_A1 and q_A3 alone can hardly move the tool.)
+            let q_a = [0.3, 1.2, 0.5];
+            let q_b = [0.4, -1.0, 0.3];
+            let mut c = pair::cooperative(&arms, &config, &q_a, &q_b);
+            let mut target = *pair::kinematics(&arms, &q_a, &q_b).world_from_a_tool();
+            target.translation.vector.y += 0.1;
+            c.controller
+                .set_pose_target(c.master, &target, &Twist::zeros())
+                .unwrap();
+            let start = pair::stacked(&q_a, &q_b);
+            let mut q = start.clone();
+            let mut out = [0.0; 6];
+            let mut moved = 0.0f64;
+            for k in 0..200 {
+                let status = c.controller.step(&q, &mut out);
+                assert_eq!(status.outcome, StepOutcome::Ok, "{form:?} step {k}");
+                assert!(status.bounds.feasible, "{form:?} step {k}");
+                assert_eq!(out[1], 0.0, "{form:?} step {k}: the locked joint moves");
+                for i in 0..6 {
+                    q[i] += out[i] * 0.01;
+                }
+                for i in [0, 2, 3, 4, 5] {
+                    moved = moved.max((q[i] - start[i]).abs());
+                }
+            }
+            assert_eq!(q[1], 1.2);
+            // The other joints still follow the target.
+            assert!(moved > 0.01, "{form:?}: nothing moved ({moved})");
+        }
+    }
+}
+
+/// Regression: a previous command beyond the speed bound by more than `a·Δt` (set from outside, e.g.
+/// a rig measured moving faster than its bound) leaves no command that keeps both the speed and the
+/// acceleration bound; the speed bound wins, and the command jumps by more than `a·Δt`. The step
+/// reported the box feasible all the same, so that a loop trusting `feasible` took the jump for an
+/// admissible change. The joint's box is empty: it counts as infeasible.
+#[test]
+fn a_previous_command_beyond_the_speed_bound_makes_the_box_infeasible() {
+    use dualarm::controller::JointBound;
+    let bound = JointBound::new(-1.0, 1.0, 1.0).with_acceleration(10.0);
+    let bounds = JointBounds {
+        period_s: 0.01, // a·Δt = 0.1
+        joints: vec![bound; 2],
+        latency_periods: 0,
+    };
+    let (mut lower, mut upper) = ([0.0; 2], [0.0; 2]);
+    // Joint 0 at 5 rad/s, joint 1 within a·Δt of its speed bound.
+    let report = bounds.velocity_box(&[0.0, 0.0], &[5.0, 1.05], 10.0, &mut lower, &mut upper);
+    assert_eq!((lower[0], upper[0]), (1.0, 1.0));
+    assert!((lower[1] - 0.95).abs() < 1e-15 && upper[1] == 1.0);
+    assert_eq!(report.infeasible, 1, "{report:?}");
+    assert_eq!(report.outside, 0);
+
+    // Through the controller.
+    let arms = pair::planar();
+    let rig = Rig::from_pair(&arms);
+    let mut config = pair::config(&arms, true);
+    let mut bounds = JointBounds::from_rig(&rig, 0.01, 1.0);
+    for b in &mut bounds.joints {
+        b.max_acceleration = 10.0;
+    }
+    config.bounds = Some(bounds);
+    let q_a = [0.3, 1.2, 0.5];
+    let q_b = [0.4, -1.0, 0.3];
+    let mut c = pair::cooperative(&arms, &config, &q_a, &q_b);
+    let q = pair::stacked(&q_a, &q_b);
+    let mut out = [0.0; 6];
+    c.controller
+        .set_previous_command(&[-4.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+        .unwrap();
+    let status = c.controller.step(&q, &mut out);
+    assert_eq!(status.outcome, StepOutcome::Ok);
+    assert_eq!(out[0], -1.0);
+    assert!(!status.bounds.feasible, "{:?}", status.bounds);
+    assert_eq!(status.bounds.infeasible_joints, 1);
+    // From then on the command is within a·Δt of the previous one: feasible again.
+    let status = c.controller.step(&q, &mut out);
+    assert!(status.bounds.feasible, "{:?}", status.bounds);
+}
+
+/// Regression: a failed step (here a non-finite joint position) sends zero, so that no level
+/// contributed anything, yet its status said every level fit (each level's `scale` 1,
+/// `bounds.min_scale` 1) after a step in which the bounds had scaled them. A failed step under hard
+/// bounds reports scale 0 for every level, no joint at an edge and saturation in the null space not
+/// run, as the simulator's log already writes it.
+#[test]
+fn a_failed_step_reports_that_no_level_contributed() {
+    let arms = pair::planar();
+    let rig = Rig::from_pair(&arms);
+    let mut config = pair::config(&arms, true);
+    config.bounds = Some(JointBounds::from_rig(&rig, 0.01, 0.05));
+    let q_a = [0.3, 1.2, 0.5];
+    let q_b = [0.4, -1.0, 0.3];
+    let mut c = pair::cooperative(&arms, &config, &q_a, &q_b);
+    let mut target = *pair::kinematics(&arms, &q_a, &q_b).world_from_a_tool();
+    target.translation.vector.y += 0.5;
+    c.controller
+        .set_pose_target(c.master, &target, &Twist::zeros())
+        .unwrap();
+    let q = pair::stacked(&q_a, &q_b);
+    let mut out = [0.0; 6];
+    let status = c.controller.step(&q, &mut out);
+    assert_eq!(status.outcome, StepOutcome::Ok);
+    assert!(
+        status.bounds.active && status.bounds.at_edge > 0,
+        "{status:?}"
+    );
+    assert!(status.levels()[1].scale < 1.0, "{status:?}");
+    let mut bad = q.clone();
+    bad[2] = f64::NAN;
+    let status = c.controller.step(&bad, &mut out);
+    assert_eq!(status.outcome, StepOutcome::NonFiniteInput);
+    assert_eq!(out, [0.0; 6]);
+    assert!(status.bounds.enabled);
+    assert_eq!(status.bounds.min_scale, 0.0, "{:?}", status.bounds);
+    assert_eq!(status.bounds.at_edge, 0);
+    assert!(!status.bounds.active);
+    for level in status.levels() {
+        assert_eq!((level.scale, level.saturated), (0.0, 0), "{level:?}");
+    }
+    let status = c.controller.step(&q[..5], &mut out);
+    assert_eq!(status.outcome, StepOutcome::WrongLength);
+    assert_eq!(status.bounds.min_scale, 0.0, "{:?}", status.bounds);
+    // A step that succeeds again reports its own scales.
+    let status = c.controller.step(&q, &mut out);
+    assert_eq!(status.outcome, StepOutcome::Ok);
+    assert!(status.bounds.min_scale > 0.0, "{:?}", status.bounds);
+}
