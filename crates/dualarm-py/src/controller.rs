@@ -828,7 +828,7 @@ impl JointBounds {
 ///     outside_joints: the joints outside their position bounds at this step (being brought back).
 ///     at_edge: the joints at an edge of their box in the command sent.
 ///     min_scale: the smallest scale over the levels and the term below them (1: every level fits;
-///         0 in a failed step, whose command is zero).
+///         0 in a failed step, whose command is zero or, under acceleration bounds, braking).
 #[pyclass(module = "dualarm", name = "BoundsStatus", frozen)]
 pub struct BoundsStatus {
     status: LibBoundsStatus,
@@ -1512,7 +1512,9 @@ impl Controller {
 
     /// Sets the command the acceleration bound of the next step starts from (rad/s or m/s, stacked;
     /// zero when the controller is built: the rig at rest), e.g. the rig's measured velocities when
-    /// the controller takes over a moving rig. A failed step resets it to zero (it sent zero).
+    /// the controller takes over a moving rig. A failed step sends zero, or under acceleration
+    /// bounds each joint's previous command moved towards zero by `a·Δt` (braking), and that is
+    /// the next step's previous command.
     /// Without hard bounds it has no effect (the values are still checked).
     ///
     /// Raises:

@@ -504,6 +504,23 @@ impl BoundState {
         }
     }
 
+    /// The command of a failed step, into `out` (one entry per joint): each joint's previous
+    /// command moved towards zero by `a·Δt` (the hardest braking its acceleration bound allows;
+    /// zero without one), within its speed bound. A joint moving within its box stops this way
+    /// before its position bounds (the braking bound).
+    pub fn brake(&self, out: &mut [f64]) {
+        let dt = self.bounds.period_s;
+        for ((o, &previous), bound) in out.iter_mut().zip(&self.previous).zip(&self.bounds.joints) {
+            let step = bound.max_acceleration * dt;
+            let speed = bound.max_velocity.min(self.max_speed);
+            *o = if step.is_finite() {
+                (previous - previous.clamp(-step, step)).clamp(-speed, speed)
+            } else {
+                0.0
+            };
+        }
+    }
+
     /// Takes `qdot` as the command the rig is executing: the previous command, and every command
     /// in flight.
     pub fn assume_executing(&mut self, qdot: &[f64]) {

@@ -70,7 +70,7 @@ pub struct BoundsStatus {
     /// The joints at an edge of their box in the command sent.
     pub at_edge: u16,
     /// The smallest scale over the levels and the term below them (1: every level fits; 0 in a
-    /// failed step, whose command is zero).
+    /// failed step, whose command is zero or braking).
     pub min_scale: f64,
 }
 
@@ -413,15 +413,22 @@ impl Controller {
     /// One control step: joint positions `q` of the whole rig (stacked, rad or m) → joint
     /// velocities written into `out` (same length, rad/s or m/s). Never allocates, never panics; on
     /// a wrong length, a non-finite position or a task without a valid target it writes zeros and
-    /// says so in the status (with hard bounds, a failed step reports every level's scale and
-    /// `bounds.min_scale` as 0: the zero command holds nothing of them).
+    /// says so in the status. With hard bounds that bound a joint's acceleration, a failed step
+    /// brakes that joint as hard as its bound allows instead (its previous command moved towards
+    /// zero by `a·Δt`), so that a robot at speed is not told to stop within one period; and it
+    /// reports every level's scale and `bounds.min_scale` as 0 (the command holds nothing of them).
     pub fn step(&mut self, q: &[f64], out: &mut [f64]) -> StepStatus {
         let mut status = self.step_inner(q, out);
         if let Some(bounds) = self.bounds.as_mut() {
             // The acceleration bound of the next step is taken from the command sent, and so is
-            // the latency's prediction (zero when the step failed: the robot is told to stop).
+            // the latency's prediction.
             let ok = status.outcome == StepOutcome::Ok;
-            bounds.record(ok.then_some(&*out));
+            if !ok && out.len() == bounds.previous.len() {
+                bounds.brake(out);
+                bounds.record(Some(out));
+            } else {
+                bounds.record(ok.then_some(&*out));
+            }
             if !ok {
                 // The zero command holds nothing of any level: say so rather than leave the
                 // defaults (scale 1: "the level fits") or a solve's report of a command not sent.

@@ -648,3 +648,92 @@ fn a_failed_step_reports_that_no_level_contributed() {
     assert_eq!(status.outcome, StepOutcome::Ok);
     assert!(status.bounds.min_scale > 0.0, "{:?}", status.bounds);
 }
+
+/// Under acceleration bounds a failed step (a non-finite position, a missing target) does not tell
+/// a robot at speed to stop within one period: each joint's command moves towards zero by `a·Δt`,
+/// step after step, until it is zero; the position bounds hold on the way (the braking bound), and
+/// a step that succeeds again starts from the braking command. Without an acceleration bound the
+/// command is zero, as without hard bounds.
+#[test]
+fn under_acceleration_bounds_a_failed_step_brakes_within_them() {
+    let arms = pair::planar();
+    let rig = Rig::from_pair(&arms);
+    let dt = 0.01;
+    let a = 2.0;
+    for form in [HierarchyForm::Paper, HierarchyForm::Exact] {
+        let mut config = pair::config(&arms, true);
+        config.hierarchy = form;
+        let mut bounds = JointBounds::from_rig(&rig, dt, 1.0);
+        for b in &mut bounds.joints {
+            b.max_acceleration = a;
+        }
+        // q_A2 (1.2 rad at the start) bounded ahead of the motion below.
+        bounds.joints[1].upper = 1.5;
+        config.bounds = Some(bounds.clone());
+        let q_a = [0.3, 1.2, -0.6];
+        let q_b = [0.4, -1.0, 0.3];
+        let mut c = pair::cooperative(&arms, &config, &q_a, &q_b);
+        let mut q = pair::stacked(&q_a, &q_b);
+        let mut target = *pair::kinematics(&arms, &q_a, &q_b).world_from_a_tool();
+        target.translation.vector.x -= 0.6;
+        c.controller
+            .set_pose_target(c.master, &target, &Twist::zeros())
+            .unwrap();
+        let mut out = [0.0; 6];
+        let mut previous = [0.0; 6];
+        // Up to speed.
+        for _ in 0..60 {
+            assert_eq!(c.controller.step(&q, &mut out).outcome, StepOutcome::Ok);
+            for i in 0..6 {
+                q[i] += out[i] * dt;
+            }
+            previous = out;
+        }
+        let fastest = previous.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        assert!(fastest > 0.3, "{form:?}: only {fastest} rad/s");
+        // Then the sensors fail: the commands ramp down at a·Δt per period, to zero.
+        let mut bad = q.clone();
+        bad[4] = f64::NAN;
+        let mut stopped = None;
+        for k in 0..200 {
+            let status = c.controller.step(&bad, &mut out);
+            assert_eq!(status.outcome, StepOutcome::NonFiniteInput);
+            for i in 0..6 {
+                let expected = previous[i] - previous[i].clamp(-a * dt, a * dt);
+                assert_eq!(out[i], expected, "{form:?} step {k} joint {i}");
+                q[i] += out[i] * dt;
+                assert!(q[i] <= bounds.joints[i].upper && q[i] >= bounds.joints[i].lower);
+            }
+            previous = out;
+            if out == [0.0; 6] {
+                stopped.get_or_insert(k);
+            }
+        }
+        // From the fastest joint's speed at a rad/s²: within its time to stop, plus a period.
+        let stopped = stopped.expect("the command reaches zero");
+        assert!(
+            stopped as f64 <= fastest / (a * dt) + 1.0,
+            "{form:?}: zero after {stopped} periods"
+        );
+        // The next good step starts from the braking command (here zero) within a·Δt.
+        assert_eq!(c.controller.step(&q, &mut out).outcome, StepOutcome::Ok);
+        assert!(
+            out.iter().all(|v| v.abs() <= a * dt * (1.0 + 1e-12)),
+            "{out:?}"
+        );
+    }
+    // No acceleration bound: zero at once.
+    let mut config = pair::config(&arms, true);
+    config.bounds = Some(JointBounds::from_rig(&rig, dt, 1.0));
+    let mut c = pair::cooperative(&arms, &config, &[0.3, 1.2, -0.6], &[0.4, -1.0, 0.3]);
+    let q = pair::stacked(&[0.3, 1.2, -0.6], &[0.4, -1.0, 0.3]);
+    let mut out = [0.0; 6];
+    c.controller.set_previous_command(&[0.5; 6]).unwrap();
+    let mut bad = q.clone();
+    bad[0] = f64::INFINITY;
+    assert_eq!(
+        c.controller.step(&bad, &mut out).outcome,
+        StepOutcome::NonFiniteInput
+    );
+    assert_eq!(out, [0.0; 6]);
+}
