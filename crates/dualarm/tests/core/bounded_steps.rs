@@ -399,6 +399,20 @@ fn bad_bounds_are_refused_by_name() {
     assert!(controller.set_previous_command(&[0.1; 6]).is_ok());
 }
 
+/// The planar pair's cooperative controller at its start (q_A2 = 1.2 rad), the master's target
+/// 0.6 m along −x: the motion drives q_A2 up. Returns the controller and the start.
+fn pulled_up(arms: &DualArm, config: &CooperativeConfig) -> (pair::Cooperative, Vec<f64>) {
+    let q_a = [0.3, 1.2, -0.6];
+    let q_b = [0.4, -1.0, 0.3];
+    let mut c = pair::cooperative(arms, config, &q_a, &q_b);
+    let mut target = *pair::kinematics(arms, &q_a, &q_b).world_from_a_tool();
+    target.translation.vector.x -= 0.6;
+    c.controller
+        .set_pose_target(c.master, &target, &Twist::zeros())
+        .unwrap();
+    (c, pair::stacked(&q_a, &q_b))
+}
+
 /// A robot that moves by each command `d` periods after it is sent (a pure delay, as the
 /// simulator's hardware model): driven into a position bound, its joint overshoots the bound and
 /// swings about it when the box is computed at the measured position, and stays inside with
@@ -419,15 +433,7 @@ fn with_its_latency_a_delayed_joint_stops_at_its_bound() {
                 // q_A2 starts at 1.2 rad; the target below pulls it up into 1.3 rad.
                 bounds.joints[1].upper = 1.3;
                 config.bounds = Some(bounds);
-                let q_a = [0.3, 1.2, -0.6];
-                let q_b = [0.4, -1.0, 0.3];
-                let mut c = pair::cooperative(&arms, &config, &q_a, &q_b);
-                let mut q = pair::stacked(&q_a, &q_b);
-                let mut target = *pair::kinematics(&arms, &q_a, &q_b).world_from_a_tool();
-                target.translation.vector.x -= 0.6;
-                c.controller
-                    .set_pose_target(c.master, &target, &Twist::zeros())
-                    .unwrap();
+                let (mut c, mut q) = pulled_up(&arms, &config);
                 // The commands on their way: the robot executes the one sent `delay` periods ago.
                 let mut in_flight = vec![[0.0; 6]; delay];
                 let mut out = [0.0; 6];
@@ -670,15 +676,7 @@ fn under_acceleration_bounds_a_failed_step_brakes_within_them() {
         // q_A2 (1.2 rad at the start) bounded ahead of the motion below.
         bounds.joints[1].upper = 1.5;
         config.bounds = Some(bounds.clone());
-        let q_a = [0.3, 1.2, -0.6];
-        let q_b = [0.4, -1.0, 0.3];
-        let mut c = pair::cooperative(&arms, &config, &q_a, &q_b);
-        let mut q = pair::stacked(&q_a, &q_b);
-        let mut target = *pair::kinematics(&arms, &q_a, &q_b).world_from_a_tool();
-        target.translation.vector.x -= 0.6;
-        c.controller
-            .set_pose_target(c.master, &target, &Twist::zeros())
-            .unwrap();
+        let (mut c, mut q) = pulled_up(&arms, &config);
         let mut out = [0.0; 6];
         let mut previous = [0.0; 6];
         // Up to speed.
