@@ -571,7 +571,12 @@ fn a_misspelled_own_key_of_the_hardware_model_names_the_own_keys() {
     let e = Scenario::parse(&text, Path::new("bad.toml"))
         .unwrap_err()
         .to_string();
-    for part in ["bad.toml", "`sed`", "own keys (seed)", "(line "] {
+    for part in [
+        "bad.toml",
+        "unknown key `sed`",
+        "takes `model`, `seed` and one table per arm",
+        "(line ",
+    ] {
         assert!(e.contains(part), "{part}: {e}");
     }
 }
