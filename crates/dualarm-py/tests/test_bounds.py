@@ -203,7 +203,8 @@ def test_saturation_in_the_null_space_beats_uniform_scaling():
 
 def test_acceleration_bounds_and_the_previous_command():
     """With a ≤ 2 rad/s² on the limited joints no command changes by more than a·Δt from the one
-    before, from rest at the start (or from the command given to `set_previous_command`)."""
+    before, from rest at the start (or from the command given to `set_previous_command`), a failed
+    step's braking included."""
     scenario = dualarm.load_scenario(HARD)
     dt = scenario.period_s
     a = 2.0
@@ -231,11 +232,17 @@ def test_acceleration_bounds_and_the_previous_command():
     for j in (Q_A2, Q_B1):
         assert lo[j] >= previous[j] - step - 1e-15 and hi[j] <= previous[j] + step + 1e-15
         assert abs(qdot[j] - previous[j]) <= step * (1 + 1e-12)
-    # A failed step sends zero and the next starts from rest.
-    _, status = controller.step(np.full(6, np.nan))
+    # A failed step brakes: the joints with an acceleration bound move towards zero by a·Δt, the
+    # others stop; the next step starts from that command.
+    before = qdot.copy()
+    braking, status = controller.step(np.full(6, np.nan))
     assert status.outcome == "non_finite_input"
+    expected = np.zeros(6)
+    for j in (Q_A2, Q_B1):
+        expected[j] = before[j] - np.clip(before[j], -step, step)
+    assert bits(braking) == bits(expected)
     qdot, _ = controller.step(qs[100], {"tool_a": scenario.reference(0.1)})
-    assert np.abs(qdot[[Q_A2, Q_B1]]).max() <= step * (1 + 1e-12)
+    assert np.abs(qdot[[Q_A2, Q_B1]] - braking[[Q_A2, Q_B1]]).max() <= step * (1 + 1e-12)
 
 
 def test_a_joint_outside_its_bounds_is_brought_back_and_the_status_says_so():
