@@ -86,6 +86,17 @@ pub(crate) enum TaskBlock {
     Exact(f64),
 }
 
+/// A level's joint-space velocity `u` for [`BoundedSolver::solve_level`].
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum JointVelocity<'a> {
+    /// None (`u = 0`).
+    None,
+    /// `u`, which the solver maps by `Q`.
+    Raw(&'a [f64]),
+    /// `Q·u`, already mapped by the caller (the same values the solver's own mapping gives).
+    Mapped(&'a [f64]),
+}
+
 /// Constraint rows whose pivot falls below this fraction of their squared norm count as dependent
 /// on the rows already in the KKT system.
 const DEPENDENT: f64 = 1e-10;
@@ -204,7 +215,7 @@ impl BoundedSolver {
     /// Solves one level inside the box (module docs). `x` holds `x₀` on entry (inside the box) and
     /// the level's result on exit (inside the box). `matrix` and `inverse` are the level's rows `M`
     /// and their factor (used as they are when the level fits), `target` the level's `r`
-    /// ([`TaskMatrix::height`] entries), `u` its joint-space velocity; `q(x, transpose)` applies `Q`
+    /// ([`TaskMatrix::height`] entries), `u` its joint-space velocity (or `Q·u`); `q(x, transpose)` applies `Q`
     /// (or `Qᵀ`) in place; `identity` says that Q is the identity (it is then never called).
     /// `premultiplied`, if given, holds `Q·Mᵣᵀ` as its row r for every selected row r of `M` (the
     /// caller projects them side by side; otherwise they are projected here one by one when
@@ -216,7 +227,7 @@ impl BoundedSolver {
         premultiplied: Option<&TaskMatrix>,
         target: &[f64],
         block: TaskBlock,
-        u: Option<&[f64]>,
+        u: JointVelocity<'_>,
         x: &mut [f64],
         bounds: &VelocityBox<'_>,
         identity: bool,
@@ -229,13 +240,14 @@ impl BoundedSolver {
         self.projector = projector && !identity;
         // g = Q·u
         match u {
-            Some(u) => {
+            JointVelocity::Raw(u) => {
                 self.g.copy_from_slice(u);
                 if !identity {
                     q(&mut self.g, false);
                 }
             }
-            None => self.g.fill(0.0),
+            JointVelocity::Mapped(g) => self.g.copy_from_slice(g),
+            JointVelocity::None => self.g.fill(0.0),
         }
         self.x0.copy_from_slice(x);
         self.centred = identity;

@@ -35,7 +35,7 @@
 
 use nalgebra::Vector6;
 
-use crate::linalg::bounded::{BoundedSolver, TaskBlock, VelocityBox};
+use crate::linalg::bounded::{BoundedSolver, JointVelocity, TaskBlock, VelocityBox};
 use crate::linalg::inverse::{multiply, InverseMethod, InverseReport};
 use crate::linalg::matrix::{LevelShape, TaskInverse, TaskMatrix};
 
@@ -166,6 +166,10 @@ pub struct Hierarchy {
     null_rows: Vec<TaskMatrix>,
     /// SNS, paper form, per level: the columns outside of which its Jacobian is zero.
     spans: Vec<(usize, usize)>,
+    /// Exact form: the bottom term as the last solve added it, `Pᴬ_k·u_∞`, and whether it is
+    /// there (SNS starts its bottom level from it instead of projecting `u_∞` again).
+    bottom_projected: Vec<f64>,
+    bottom_projected_valid: bool,
 }
 
 impl Hierarchy {
@@ -199,6 +203,8 @@ impl Hierarchy {
             reports: vec![LevelReport::default(); shapes.len()],
             scratch: vec![0.0; n],
             row_buffer: vec![0.0; n],
+            bottom_projected: vec![0.0; n],
+            bottom_projected_valid: false,
             task: vec![0.0; height],
             correction: vec![0.0; height],
             method,
@@ -310,6 +316,7 @@ impl Hierarchy {
             return Err(e);
         }
         self.levels_used = levels.len();
+        self.bottom_projected_valid = false;
         for report in &mut self.reports[..levels.len()] {
             report.scale = 1.0;
             report.saturated = 0;
@@ -394,6 +401,8 @@ impl Hierarchy {
             paper_inverses,
             null_rows,
             spans,
+            bottom_projected,
+            bottom_projected_valid,
             ..
         } = self;
         let form = *form;
@@ -503,7 +512,9 @@ impl Hierarchy {
                 premultiplied,
                 &correction[..h],
                 block,
-                level.joint_velocity,
+                level
+                    .joint_velocity
+                    .map_or(JointVelocity::None, JointVelocity::Raw),
                 x,
                 bounds,
                 k == 0,
@@ -523,12 +534,20 @@ impl Hierarchy {
                 HierarchyForm::Paper => &projected[..0],
             };
             let above = &mut inverses[..k];
+            // The exact form's last solve left `Pᴬ_k·u_∞` at hand: the same values the solver's
+            // own mapping of `u_∞` would give (the same projections in the same order).
+            let u = match form {
+                HierarchyForm::Exact if *bottom_projected_valid => {
+                    JointVelocity::Mapped(bottom_projected)
+                }
+                _ => JointVelocity::Raw(b),
+            };
             let outcome = bounded.solve_level(
                 None,
                 None,
                 &[],
                 TaskBlock::Damped(0.0),
-                Some(b),
+                u,
                 x,
                 bounds,
                 k == 0,
@@ -691,15 +710,17 @@ impl Hierarchy {
                 }
             }
         }
+        // Pᴬ_k·u_∞, kept for SNS.
+        self.bottom_projected_valid = bottom.is_some();
         if let Some(b) = bottom {
-            self.scratch.copy_from_slice(b);
+            self.bottom_projected.copy_from_slice(b);
             let k = levels.len();
             project_through(
                 &mut self.inverses[..k],
                 &self.projected[..k],
-                &mut self.scratch,
+                &mut self.bottom_projected,
             );
-            for (o, si) in out.iter_mut().zip(&self.scratch) {
+            for (o, si) in out.iter_mut().zip(&self.bottom_projected) {
                 *o += si;
             }
         }
@@ -927,6 +948,68 @@ mod tests {
             matrix: Matrix6xX::from_fn(n, |_, _| rng.range(-1.0, 1.0)),
             rows,
         }
+    }
+
+    /// Exact form: the bounded solve's bottom level starts from `Pᴬ_k·u_∞` as the unbounded solve
+    /// left it, and gives the command, bit for bit, of mapping `u_∞` again (random problems whose
+    /// bounds bind, both inverses, with a dense level).
+    #[test]
+    fn the_kept_bottom_term_gives_the_command_of_mapping_it_again() {
+        let n = 13;
+        let mut rng = Rng::new(11);
+        let mut binding = 0;
+        for trial in 0..300 {
+            let method = if trial % 2 == 0 {
+                InverseMethod::EXACT
+            } else {
+                InverseMethod::DAMPED
+            };
+            let matrices = [
+                six(n, Components::ALL, &mut rng),
+                six(n, Components::POSITION, &mut rng),
+                TaskMatrix::Dense(DMatrix::from_fn(2, n, |_, _| rng.range(-1.0, 1.0))),
+            ];
+            let desired: Vec<Vec<f64>> = matrices
+                .iter()
+                .map(|m| (0..m.height()).map(|_| rng.range(-1.0, 1.0)).collect())
+                .collect();
+            let levels: Vec<Level<'_>> = matrices
+                .iter()
+                .zip(&desired)
+                .map(|(m, d)| Level {
+                    jacobian: m,
+                    desired: d,
+                    joint_velocity: None,
+                })
+                .collect();
+            let bottom: Vec<f64> = (0..n).map(|_| rng.range(-2.0, 2.0)).collect();
+            let lower: Vec<f64> = (0..n).map(|_| rng.range(-1.0, -0.05)).collect();
+            let upper: Vec<f64> = (0..n).map(|_| rng.range(0.05, 1.0)).collect();
+            let bounds = VelocityBox {
+                lower: &lower,
+                upper: &upper,
+            };
+            let shapes: Vec<LevelShape> = matrices.iter().map(|m| m.shape()).collect();
+            let mut kept = Hierarchy::new(n, &shapes, HierarchyForm::Exact, method);
+            let mut again = kept.clone();
+            let mut out_kept = vec![0.0; n];
+            let mut out_again = vec![0.0; n];
+            let a = kept
+                .solve_bounded(&levels, Some(&bottom), &bounds, &mut out_kept)
+                .unwrap();
+            assert!(kept.bottom_projected_valid);
+            // The same solve with the kept term withdrawn: SNS maps u_∞ itself.
+            again.solve(&levels, Some(&bottom), &mut out_again).unwrap();
+            again.bottom_projected_valid = false;
+            if !bounds.contains(&out_again) {
+                binding += 1;
+                let scale = again.saturate(&levels, Some(&bottom), &bounds, &mut out_again);
+                assert_eq!(scale.to_bits(), a.bottom_scale.to_bits(), "trial {trial}");
+            }
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&out_kept), bits(&out_again), "trial {trial}");
+        }
+        assert!(binding > 200, "only {binding} of 300 problems bind");
     }
 
     /// The rows mapped side by side are the rows mapped one by one through `apply_null`, bit for
