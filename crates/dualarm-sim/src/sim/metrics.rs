@@ -7,7 +7,8 @@ use crate::scenario::{level_count, LimitedJoint, Metric, Scenario, TaskError};
 use crate::sim::simulation::FailedStep;
 use crate::sim::wrench::InternalWrenchSummary;
 use crate::sim::SimError;
-use dualarm::controller::{StepOutcome, StepStatus};
+use dualarm::controller::{JointBound, StepOutcome, StepStatus};
+use dualarm::model::JointKind;
 
 /// The figures of one joint limit over a run.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -37,6 +38,46 @@ pub struct JointLimitSummary {
     pub min_q_rad: f64,
     /// See `min_q_rad`.
     pub max_q_rad: f64,
+}
+
+/// With hard bounds: one joint's bounds and how the run kept them. Positions in the joint's unit
+/// (`unit`: rad for a revolute joint, m for a prismatic one), speeds in that unit per second,
+/// accelerations per second squared. A bound the joint does not have is absent (a summary holds no
+/// infinite number and no `null`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct BoundedJointSummary {
+    /// The arm's name (`arms.NAME`).
+    pub arm: String,
+    /// Joint number from 1.
+    pub joint: usize,
+    /// `"rad"` or `"m"`.
+    pub unit: &'static str,
+    /// `q_min`, the lower position bound the controller kept (the model's range narrowed by a
+    /// `joint_limits` entry); absent for none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lower: Option<f64>,
+    /// `q_max`; absent for none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub upper: Option<f64>,
+    /// The speed bound `v` (always finite).
+    pub max_velocity: f64,
+    /// The acceleration bound `a`; absent for none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_acceleration: Option<f64>,
+    /// `min_k min(q_k − q_min, q_max − q_k)` over the run, on the true positions; negative: a bound
+    /// was crossed. Absent when the joint has no position bound.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub min_margin: Option<f64>,
+    /// Whether the joint's true position went beyond a position bound (`min_margin < 0`).
+    pub violated: bool,
+    /// The largest commanded speed `max_k |q̇_k|`.
+    pub max_speed: f64,
+    /// Whether a command exceeded the speed bound (`max_speed > max_velocity`).
+    pub speed_exceeded: bool,
+    /// With an acceleration bound: the largest change of the command per second between
+    /// consecutive steps, `max_k |q̇_k − q̇_{k−1}|/Δt`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_command_change_per_s: Option<f64>,
 }
 
 /// The summary of a run. Errors are measured on the true joint positions (not the noisy ones the
@@ -108,14 +149,19 @@ pub struct Summary {
     pub max_damping: f64,
     /// Whether the controller kept hard joint bounds (`controller.hard_bounds`).
     pub hard_bounds: bool,
-    /// The largest distance of a limited joint beyond its limits over the run (rad; 0 when every
-    /// limit was kept): `max(0, −min_margin_rad)` over the `joint_limits` entries.
+    /// The largest distance of a joint beyond its limits over the run (rad, m for a prismatic
+    /// joint; 0 when every limit was kept): `max(0, −min_margin)` over the `joint_limits` entries
+    /// and, with hard bounds, over every position bound of `bounded_joints`.
     pub max_bound_violation_rad: f64,
     /// Time in which the command without hard bounds left their box, so that saturation in the
     /// null space changed it (s).
     pub time_saturated_s: f64,
     /// Per limited joint.
     pub joint_limits: Vec<JointLimitSummary>,
+    /// With hard bounds, per joint of the rig (stacked order): its bounds and how they were kept;
+    /// absent without hard bounds.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub bounded_joints: Vec<BoundedJointSummary>,
     /// The arms, in the order of the stacked joint vector.
     pub arms: Vec<String>,
     /// The master arm (its tool follows the path).
@@ -378,6 +424,19 @@ struct JointTrack {
     critical_steps: usize,
 }
 
+/// Per joint with hard bounds, during the run.
+#[derive(Clone, Debug)]
+struct BoundTrack {
+    arm: String,
+    joint: usize,
+    index: usize,
+    unit: &'static str,
+    bound: JointBound,
+    min_margin: f64,
+    max_speed: f64,
+    max_change: f64,
+}
+
 /// The running figures of a run.
 #[derive(Clone, Debug)]
 pub(crate) struct Accumulator {
@@ -408,6 +467,8 @@ pub(crate) struct Accumulator {
     min_sigma: f64,
     max_damping: f64,
     joints: Vec<JointTrack>,
+    /// Per joint, with hard bounds (empty without).
+    bounds: Vec<BoundTrack>,
     /// Per arm: the largest relative errors `[position, orientation]`.
     max_relative: Vec<[f64; 2]>,
     /// Per task below level 2: largest and last `[position, orientation, joints]`.
@@ -479,6 +540,7 @@ impl Accumulator {
                     critical_steps: 0,
                 })
                 .collect(),
+            bounds: bound_tracks(scenario),
             max_relative: vec![[0.0; 2]; scenario.rig.arm_count()],
             max_task: vec![[0.0; 3]; scenario.tasks.len()],
             final_task: vec![[0.0; 3]; scenario.tasks.len()],
@@ -594,6 +656,17 @@ impl Accumulator {
             self.max_path_before = self.max_path_before.max(errors.path_m);
         }
 
+        for track in &mut self.bounds {
+            let (qi, u) = (q[track.index], command[track.index]);
+            let b = &track.bound;
+            track.min_margin = track.min_margin.min((qi - b.lower).min(b.upper - qi));
+            track.max_speed = track.max_speed.max(u.abs());
+            if self.steps_seen >= 1 {
+                let change = (u - self.previous[track.index]).abs() / self.period_s;
+                track.max_change = track.max_change.max(change);
+            }
+        }
+
         // Continuity: the velocity jump at k uses k−1, k; the acceleration jump k−2, k−1, k. Both
         // are left out when the reference stepped inside that window.
         let dt = self.period_s;
@@ -659,7 +732,12 @@ impl Accumulator {
             },
             max_damping: self.max_damping,
             hard_bounds: c.bounds.is_some(),
-            max_bound_violation_rad: self.joints.iter().fold(0.0f64, |m, t| m.max(-t.min_margin)),
+            max_bound_violation_rad: self
+                .joints
+                .iter()
+                .map(|t| t.min_margin)
+                .chain(self.bounds.iter().map(|t| t.min_margin))
+                .fold(0.0f64, |m, margin| m.max(-margin)),
             time_saturated_s: self.saturated_steps as f64 * dt,
             joint_limits: self
                 .joints
@@ -679,6 +757,7 @@ impl Accumulator {
                     max_q_rad: t.max_q,
                 })
                 .collect(),
+            bounded_joints: self.bounds.iter().map(BoundTrack::summary).collect(),
             arms: scenario.rig.names().to_vec(),
             master: scenario.rig.names()[scenario.master].clone(),
             relative_tasks: scenario
@@ -707,6 +786,56 @@ impl Accumulator {
                 .collect(),
             levels: self.levels.clone(),
             physics: None,
+        }
+    }
+}
+
+/// One track per joint of the rig when the controller keeps hard bounds, none otherwise.
+fn bound_tracks(scenario: &Scenario) -> Vec<BoundTrack> {
+    let Some(bounds) = &scenario.controller.bounds else {
+        return Vec::new();
+    };
+    let mut tracks = Vec::with_capacity(bounds.joints.len());
+    for (arm, name) in scenario.rig.arms().iter().zip(scenario.rig.names()) {
+        for (i, joint) in arm.model.joints().iter().enumerate() {
+            let index = tracks.len();
+            let Some(&bound) = bounds.joints.get(index) else {
+                return tracks;
+            };
+            tracks.push(BoundTrack {
+                arm: name.clone(),
+                joint: i + 1,
+                index,
+                unit: match joint.kind {
+                    JointKind::Revolute => "rad",
+                    JointKind::Prismatic => "m",
+                },
+                bound,
+                min_margin: f64::INFINITY,
+                max_speed: 0.0,
+                max_change: 0.0,
+            });
+        }
+    }
+    tracks
+}
+
+impl BoundTrack {
+    fn summary(&self) -> BoundedJointSummary {
+        let finite = |v: f64| v.is_finite().then_some(v);
+        BoundedJointSummary {
+            arm: self.arm.clone(),
+            joint: self.joint,
+            unit: self.unit,
+            lower: finite(self.bound.lower),
+            upper: finite(self.bound.upper),
+            max_velocity: self.bound.max_velocity,
+            max_acceleration: finite(self.bound.max_acceleration),
+            min_margin: finite(self.min_margin),
+            violated: self.min_margin < 0.0,
+            max_speed: self.max_speed,
+            speed_exceeded: self.max_speed > self.bound.max_velocity,
+            max_command_change_per_s: finite(self.bound.max_acceleration).map(|_| self.max_change),
         }
     }
 }
@@ -764,6 +893,7 @@ mod tests {
             max_bound_violation_rad: 30.5,
             time_saturated_s: 31.5,
             joint_limits: vec![limit("a", 2, 15.5), limit("b", 1, 16.5)],
+            bounded_joints: Vec::new(),
             arms: vec!["a".into(), "b".into(), "left".into()],
             master: "a".into(),
             relative_tasks: vec![
@@ -809,6 +939,41 @@ mod tests {
                 internal_wrench_arms: Vec::new(),
             }),
         }
+    }
+
+    #[test]
+    fn a_bound_the_joint_lacks_has_no_key_and_a_crossed_or_exceeded_bound_says_so() {
+        let track = |lower, min_margin, max_acceleration| BoundTrack {
+            arm: "left".into(),
+            joint: 2,
+            index: 1,
+            unit: "m",
+            bound: JointBound::new(lower, 0.5, 0.2).with_acceleration(max_acceleration),
+            min_margin,
+            max_speed: 0.25,
+            max_change: 3.0,
+        };
+        let json =
+            serde_json::to_value(track(f64::NEG_INFINITY, -0.01, f64::INFINITY).summary()).unwrap();
+        for absent in ["lower", "max_acceleration", "max_command_change_per_s"] {
+            assert!(json.get(absent).is_none(), "{absent} in {json}");
+        }
+        assert_eq!(json["upper"], 0.5);
+        assert_eq!(json["min_margin"], -0.01);
+        assert_eq!(json["unit"], "m");
+        assert_eq!(json["violated"], true);
+        assert_eq!(json["speed_exceeded"], true);
+        let json = serde_json::to_value(track(-0.5, 0.1, 2.0).summary()).unwrap();
+        assert_eq!(json["lower"], -0.5);
+        assert_eq!(json["max_acceleration"], 2.0);
+        assert_eq!(json["max_command_change_per_s"], 3.0);
+        assert_eq!(json["violated"], false);
+        // No position bound at all (a continuous joint): no margin.
+        let mut free = track(f64::NEG_INFINITY, f64::INFINITY, 2.0);
+        free.bound.upper = f64::INFINITY;
+        let json = serde_json::to_value(free.summary()).unwrap();
+        assert!(json.get("min_margin").is_none() && json.get("upper").is_none());
+        assert_eq!(json["violated"], false);
     }
 
     #[test]

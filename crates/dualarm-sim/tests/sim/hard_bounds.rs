@@ -336,3 +336,68 @@ fn a_run_never_commands_a_joint_faster_than_its_model_limit_below_the_scenario_s
     assert!(summary.max_joint_velocity_rad_s <= 0.2);
     assert_eq!(summary.max_bound_violation_rad, 0.0);
 }
+
+/// With hard bounds `summary.json` lists every joint of the rig with the bounds the controller
+/// kept and how the run kept them: the margins, speeds and command changes are those of the log's
+/// columns; without hard bounds the list is absent.
+#[test]
+fn the_summary_lists_every_bounded_joint_with_the_margins_and_speeds_of_its_log() {
+    let text = crossing().replacen("gain = 0.0", "gain = 0.0\nmax_acceleration = 40.0", 1);
+    let scenario = parse(&text);
+    let bounds = scenario.controller.bounds.clone().unwrap();
+    let (header, rows, summary) = logged_run(&scenario);
+    let column = |name: String| {
+        let i = header.iter().position(|c| *c == name).unwrap();
+        rows.iter().map(move |r| r[i])
+    };
+    assert_eq!(summary.bounded_joints.len(), bounds.joints.len());
+    let dt = scenario.period_s;
+    let mut violation = 0.0f64;
+    for (entry, bound) in summary.bounded_joints.iter().zip(&bounds.joints) {
+        let name = format!("{}{}", entry.arm, entry.joint);
+        assert_eq!(entry.unit, "rad");
+        assert_eq!(entry.lower, bound.lower.is_finite().then_some(bound.lower));
+        assert_eq!(entry.upper, bound.upper.is_finite().then_some(bound.upper));
+        assert_eq!(entry.max_velocity, bound.max_velocity);
+        let margin = column(format!("q{name}"))
+            .map(|q| (q - bound.lower).min(bound.upper - q))
+            .fold(f64::INFINITY, f64::min);
+        assert_eq!(
+            entry.min_margin,
+            margin.is_finite().then_some(margin),
+            "{name}"
+        );
+        assert_eq!(entry.violated, margin < 0.0);
+        violation = violation.max(-margin);
+        let dq: Vec<f64> = column(format!("dq{name}")).collect();
+        let speed = dq.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        assert_eq!(entry.max_speed, speed, "{name}");
+        assert!(!entry.speed_exceeded && speed <= bound.max_velocity);
+        match entry.max_acceleration {
+            Some(a) => {
+                assert_eq!(a, bound.max_acceleration);
+                let change = dq
+                    .windows(2)
+                    .map(|w| (w[1] - w[0]).abs() / dt)
+                    .fold(0.0f64, f64::max);
+                assert_eq!(entry.max_command_change_per_s, Some(change), "{name}");
+                assert!(change <= a * (1.0 + 1e-9), "{name}: {change} > {a}");
+            }
+            None => assert!(bound.max_acceleration.is_infinite()),
+        }
+    }
+    // The entry narrowed q_A2 to [1.15, 1.25] and gave it an acceleration bound; the run held it
+    // at its bound.
+    let a2 = &summary.bounded_joints[1];
+    assert_eq!((a2.lower, a2.upper), (Some(1.15), Some(1.25)));
+    assert_eq!(a2.max_acceleration, Some(40.0));
+    assert!(a2.min_margin.unwrap() < 1e-3, "{a2:?}");
+    assert_eq!(summary.max_bound_violation_rad, violation.max(0.0));
+    let json = serde_json::to_value(&summary).unwrap();
+    assert_eq!(json["bounded_joints"][1]["upper"], 1.25);
+    let soft = run_summary(&parse(&with_controller(&crossing(), "hard_bounds = false"))).unwrap();
+    assert!(serde_json::to_value(&soft)
+        .unwrap()
+        .get("bounded_joints")
+        .is_none());
+}

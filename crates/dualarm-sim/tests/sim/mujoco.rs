@@ -547,9 +547,27 @@ fn on_the_simulated_robots_the_bound_holds_with_their_latency_and_not_without() 
         crossed > 2e-3,
         "without the latency the bound is crossed by only {crossed} rad"
     );
+    // The summary names the joint: q_A5 alone went past its bound, by the run's violation.
+    let violated: Vec<String> = summary
+        .bounded_joints
+        .iter()
+        .filter(|j| j.violated)
+        .map(|j| format!("q_{}{}", j.arm, j.joint))
+        .collect();
+    assert_eq!(violated, ["q_a5"]);
+    assert_eq!(-summary.bounded_joints[4].min_margin.unwrap(), crossed);
     let with = run(&load("three_lwr_limit.toml"));
     let kept = with.max_bound_violation_rad;
     assert!(kept <= 5e-4, "{kept}");
+    // Every joint of the three arms within its speed bound, with its acceleration bound where it
+    // has one (q_A5: 1 rad/s²; a command's change may exceed it only in a failed step).
+    assert_eq!(with.bounded_joints.len(), 21);
+    for j in &with.bounded_joints {
+        assert!(!j.speed_exceeded, "{j:?}");
+        if let (Some(a), Some(change)) = (j.max_acceleration, j.max_command_change_per_s) {
+            assert!(with.failed_steps > 0 || change <= a * (1.0 + 1e-9), "{j:?}");
+        }
+    }
 }
 
 #[test]
