@@ -24,7 +24,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 use super::figure::escape_xml as esc;
-use super::figures::{soft_hard_comparison, velocity_comparison};
+use super::figures::{joint_name, soft_hard_comparison, velocity_comparison};
 use crate::Run;
 
 /// One row of `results.json`: a claim of one case and what was measured. `dualarm reproduce`
@@ -754,6 +754,51 @@ fn soft_hard(h: &mut String, cases: &[Case]) {
     }
 }
 
+/// With hard bounds: the summary's `bounded_joints`, one row per joint (its bounds in its unit,
+/// the smallest margin, the largest speed, whether both were kept). Nothing without the key.
+fn bounded_joints(h: &mut String, summary: &Value) {
+    let Some(list) = summary.get("bounded_joints").and_then(Value::as_array) else {
+        return;
+    };
+    if list.is_empty() {
+        return;
+    }
+    h.push_str(
+        "<table class=\"bounded\">\n<thead><tr><th>joint (hard bounds)</th>\
+         <th>position bounds</th><th>speed bound</th><th>smallest margin</th>\
+         <th>largest speed</th><th>bounds kept</th></tr></thead>\n<tbody>\n",
+    );
+    for e in list {
+        let number = |key: &str| e.get(key).and_then(Value::as_f64);
+        let flag = |key: &str| e.get(key).and_then(Value::as_bool);
+        let arm = e.get("arm").and_then(Value::as_str).unwrap_or("?");
+        let joint = e.get("joint").and_then(Value::as_u64).unwrap_or(0) as usize;
+        let unit = esc(e.get("unit").and_then(Value::as_str).unwrap_or(""));
+        let with_unit = |v: Option<f64>, per: &str| {
+            v.map_or("–".into(), |v| {
+                format!("{} {unit}{per}", format_number(v))
+            })
+        };
+        let kept = match (flag("violated"), flag("speed_exceeded")) {
+            (Some(false), Some(false)) => "<span class=\"pass\">yes</span>",
+            (Some(_), Some(_)) => "<span class=\"fail\">no</span>",
+            _ => "–",
+        };
+        let _ = writeln!(
+            h,
+            "<tr><td>{}</td><td>[{}, {}] {unit}</td><td class=\"num\">{}</td>\
+             <td class=\"num\">{}</td><td class=\"num\">{}</td><td>{kept}</td></tr>",
+            esc(&joint_name(arm, joint)),
+            number("lower").map_or("−∞".into(), format_number),
+            number("upper").map_or("∞".into(), format_number),
+            with_unit(number("max_velocity"), "/s"),
+            with_unit(number("min_margin"), ""),
+            with_unit(number("max_speed"), "/s"),
+        );
+    }
+    h.push_str("</tbody>\n</table>\n");
+}
+
 fn case_facts(h: &mut String, c: &Case) {
     let s = &c.run.summary;
     let mut facts = Vec::new();
@@ -810,6 +855,7 @@ fn case_facts(h: &mut String, c: &Case) {
         }
         h.push_str("</tbody>\n</table>\n");
     }
+    bounded_joints(h, &s.json);
 
     // Every scalar of the summary, folded away.
     if let Some(map) = s.json.as_object() {

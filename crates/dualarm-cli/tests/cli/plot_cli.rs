@@ -593,6 +593,15 @@ fn make_hard(dir: &Path) {
         {"level": 2, "rows": 3, "min_scale": 0.625, "steps_scaled": 42},
     ]);
     s["joint_limits"][0]["min_margin_rad"] = 0.0125.into();
+    // Two of the joints `dualarm run` lists with hard bounds: one bounded and held at 0.0125 rad
+    // from its bound, one continuous (no position bound) that exceeded its speed bound.
+    s["bounded_joints"] = serde_json::json!([
+        {"arm": "a", "joint": 2, "unit": "rad", "lower": -1.5, "upper": 1.25,
+         "max_velocity": 0.75, "min_margin": 0.0125, "violated": false,
+         "max_speed": 0.5, "speed_exceeded": false},
+        {"arm": "b", "joint": 3, "unit": "rad", "max_velocity": 0.75, "violated": false,
+         "max_speed": 0.875, "speed_exceeded": true},
+    ]);
     std::fs::write(&path, serde_json::to_string_pretty(&s).unwrap()).unwrap();
     // The log's columns of a hard-bounds run: SNS active in the second half, level 2 scaled there.
     let log = dir.join("log.csv");
@@ -692,6 +701,27 @@ fn the_report_compares_each_case_with_its_hard_bounds_twin_and_skips_a_lone_one(
         );
     }
     assert!(html.contains("<a href=\"#soft-hard\">"));
+    // The hard case's own section lists its bounded joints; the soft case has no such table.
+    let hard_section = &html[html.find("id=\"case-case1-hard\"").expect("the hard case")..];
+    let at = hard_section
+        .find("<table class=\"bounded\">")
+        .expect("the bounded joints");
+    let bounded = &hard_section[at..at + hard_section[at..].find("</table>").unwrap()];
+    assert!(bounded.contains(
+        "<tr><td>q_A2</td><td>[-1.5, 1.25] rad</td><td class=\"num\">0.75 rad/s</td>\
+         <td class=\"num\">0.0125 rad</td><td class=\"num\">0.5 rad/s</td>\
+         <td><span class=\"pass\">yes</span></td></tr>"
+    ));
+    assert!(bounded.contains(
+        "<tr><td>q_B3</td><td>[−∞, ∞] rad</td><td class=\"num\">0.75 rad/s</td>\
+         <td class=\"num\">–</td><td class=\"num\">0.875 rad/s</td>\
+         <td><span class=\"fail\">no</span></td></tr>"
+    ));
+    let soft_section = &html[html.find("id=\"case-case1\"").unwrap()..];
+    let soft_section = &soft_section[..soft_section
+        .find("id=\"case-case1-hard\"")
+        .unwrap_or(soft_section.len())];
+    assert!(!soft_section.contains("class=\"bounded\""));
 }
 
 #[test]
