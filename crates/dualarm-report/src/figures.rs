@@ -70,6 +70,25 @@ pub fn limited_joints(log: &RunLog, summary: &RunSummary) -> Vec<Limited> {
     out
 }
 
+/// The limited joints, then the joints that reached their hard bounds without being limited
+/// ([`RunSummary::near_bounds`]).
+fn with_near_bounds(limited: &[Limited], summary: &RunSummary) -> Vec<Limited> {
+    let mut out = limited.to_vec();
+    for lines in &summary.near_bounds {
+        if !limited
+            .iter()
+            .any(|l| l.arm == lines.arm && l.joint == lines.joint)
+        {
+            out.push(Limited {
+                arm: lines.arm.clone(),
+                joint: lines.joint,
+                lines: Some(lines.clone()),
+            });
+        }
+    }
+    out
+}
+
 /// Every figure of the run but Fig. 3, and the notes on what was left out.
 pub fn run_figures(log: &RunLog, summary: &RunSummary) -> (Vec<Figure>, Vec<String>) {
     let limited = limited_joints(log, summary);
@@ -81,7 +100,9 @@ pub fn run_figures(log: &RunLog, summary: &RunSummary) -> (Vec<Figure>, Vec<Stri
         ("fig5_cartesian_paths", &|| cartesian_paths(log)),
         ("fig6_joint_velocities", &|| joint_velocities(log, &limited)),
         ("fig9_errors", &|| errors(log)),
-        ("fig10_joint_limits", &|| joint_limits(log, &limited)),
+        ("fig10_joint_limits", &|| {
+            joint_limits(log, &with_near_bounds(&limited, summary))
+        }),
     ];
     for (stem, build) in builders {
         match build() {
@@ -889,7 +910,8 @@ fn errors(log: &RunLog) -> Result<Figure> {
     })
 }
 
-/// Fig. 10: each constrained joint's position over time against its limits and thresholds.
+/// Fig. 10: each constrained joint's position over time against its limits and thresholds (a
+/// joint that reached its hard bounds without a `joint_limits` entry: against those bounds).
 fn joint_limits(log: &RunLog, limited: &[Limited]) -> Result<Figure> {
     if limited.is_empty() {
         bail!("the run has no limited joint");

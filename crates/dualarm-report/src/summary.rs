@@ -47,6 +47,35 @@ impl LimitLines {
     }
 }
 
+/// A bounded joint whose smallest margin is at most this fraction of its range counts as having
+/// reached its hard bounds (Fig. 10 draws it).
+pub const NEAR_BOUND_FRACTION: f64 = 0.05;
+
+/// The entries of `bounded_joints` near their bounds (see [`RunSummary::near_bounds`]); an entry
+/// without both bounds and a margin is skipped (a continuous joint), as is one not readable.
+fn near_bounds(json: &Value) -> Vec<LimitLines> {
+    let Some(list) = json.get("bounded_joints").and_then(Value::as_array) else {
+        return Vec::new();
+    };
+    list.iter()
+        .filter_map(|e| {
+            let number = |k: &str| e.get(k).and_then(Value::as_f64);
+            let arm = e.get("arm").and_then(Value::as_str)?.to_lowercase();
+            let joint = e.get("joint").and_then(Value::as_u64).filter(|&j| j >= 1)? as usize;
+            let (lower, upper, margin) =
+                (number("lower")?, number("upper")?, number("min_margin")?);
+            (margin <= NEAR_BOUND_FRACTION * (upper - lower)).then_some(LimitLines {
+                arm,
+                joint,
+                lower_rad: lower,
+                upper_rad: upper,
+                lower_threshold_rad: None,
+                upper_threshold_rad: None,
+            })
+        })
+        .collect()
+}
+
 /// The parts of `summary.json` the figures use.
 #[derive(Clone, Debug, Default)]
 pub struct RunSummary {
@@ -54,6 +83,9 @@ pub struct RunSummary {
     pub json: Value,
     /// `joint_limits`.
     pub limits: Vec<LimitLines>,
+    /// With hard bounds: the joints of `bounded_joints` with both position bounds that came within
+    /// [`NEAR_BOUND_FRACTION`] of their range of one (`min_margin`), as lines without thresholds.
+    pub near_bounds: Vec<LimitLines>,
     /// The scenario file, when the summary names an existing one.
     pub scenario_path: Option<PathBuf>,
     /// Things the reader of the figures should know (printed on stderr).
@@ -137,6 +169,7 @@ impl RunSummary {
         }
         let scenario_path = scenario_file(&json, run_dir);
         Ok(RunSummary {
+            near_bounds: near_bounds(&json),
             json,
             limits,
             scenario_path,

@@ -593,11 +593,18 @@ fn make_hard(dir: &Path) {
         {"level": 2, "rows": 3, "min_scale": 0.625, "steps_scaled": 42},
     ]);
     s["joint_limits"][0]["min_margin_rad"] = 0.0125.into();
-    // Two of the joints `dualarm run` lists with hard bounds: one bounded and held at 0.0125 rad
-    // from its bound, one continuous (no position bound) that exceeded its speed bound.
+    // Some of the joints `dualarm run` lists with hard bounds: q_A1 far from its bounds, q_A2
+    // (limited) held at 0.0125 rad from its bound, q_B2 (not limited) within 5 % of its range of
+    // one (the log's q_B2 spans 0.21-0.96 rad), q_B3 continuous (no position bound) above its speed bound.
     s["bounded_joints"] = serde_json::json!([
+        {"arm": "a", "joint": 1, "unit": "rad", "lower": -2.0, "upper": 2.0,
+         "max_velocity": 0.75, "min_margin": 0.5, "violated": false,
+         "max_speed": 0.5, "speed_exceeded": false},
         {"arm": "a", "joint": 2, "unit": "rad", "lower": -1.5, "upper": 1.25,
          "max_velocity": 0.75, "min_margin": 0.0125, "violated": false,
+         "max_speed": 0.5, "speed_exceeded": false},
+        {"arm": "b", "joint": 2, "unit": "rad", "lower": 0.0, "upper": 1.0,
+         "max_velocity": 0.75, "min_margin": 0.036, "violated": false,
          "max_speed": 0.5, "speed_exceeded": false},
         {"arm": "b", "joint": 3, "unit": "rad", "max_velocity": 0.75, "violated": false,
          "max_speed": 0.875, "speed_exceeded": true},
@@ -618,6 +625,30 @@ fn make_hard(dir: &Path) {
         out.push('\n');
     }
     std::fs::write(&log, out).unwrap();
+}
+
+/// Fig. 10 of a hard-bounds run adds the joints that reached their hard bounds without a
+/// `joint_limits` entry (within 5 % of their range), against those bounds; not the others.
+#[test]
+fn fig10_of_a_hard_run_adds_the_joints_at_their_hard_bounds() {
+    let tmp = tempfile::tempdir().unwrap();
+    let run = tmp.path().join("run");
+    let f = planar();
+    write_run(&run, &f, "smooth", None, true);
+    let figure = |run: &Path| {
+        let out = dualarm(&["plot", run.to_str().unwrap()]);
+        assert!(out.status.success(), "{}", stderr(&out));
+        svg_facts(&run.join("figures/fig10_joint_limits.svg"))
+    };
+    let (_, _, soft_series, soft_limits, _) = figure(&run);
+    assert_eq!(soft_series, ["qa2", "qb1"]);
+    make_hard(&run);
+    let (_, _, series, limits, _) = figure(&run);
+    // q_B2 (the log's 0.21-0.96 rad: margin 0.036 of a 1 rad range) is drawn with its two
+    // bounds; q_A1 (margin 0.5 of 4 rad) and the
+    // continuous q_B3 are not.
+    assert_eq!(series, ["qa2", "qb1", "qb2"]);
+    assert_eq!(limits, soft_limits + 2);
 }
 
 #[test]
