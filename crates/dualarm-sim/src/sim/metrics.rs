@@ -386,6 +386,19 @@ impl Summary {
                 numbers.push((format!("joint_limits[{i}].{key}"), v));
             }
         }
+        for (i, j) in self.bounded_joints.iter().enumerate() {
+            for (key, v) in [
+                ("lower", j.lower),
+                ("upper", j.upper),
+                ("max_velocity", Some(j.max_velocity)),
+                ("max_acceleration", j.max_acceleration),
+                ("min_margin", j.min_margin),
+                ("max_speed", Some(j.max_speed)),
+                ("max_command_change_per_s", j.max_command_change_per_s),
+            ] {
+                numbers.extend(v.map(|v| (format!("bounded_joints[{i}].{key}"), v)));
+            }
+        }
         for (i, r) in self.relative_tasks.iter().enumerate() {
             for (key, v) in [
                 ("max_position_error_m", r.max_position_error_m),

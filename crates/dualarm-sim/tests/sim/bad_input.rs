@@ -63,6 +63,15 @@ fn a_summary_with_a_non_finite_number_names_it() {
         summary.first_non_finite(),
         Some(("max_path_error_m".to_string(), f64::INFINITY))
     );
+    // With hard bounds, a bounded joint's figures too.
+    let mut summary = run_summary(&scenario).unwrap();
+    assert!(summary.hard_bounds && summary.bounded_joints.len() == 6);
+    assert_eq!(summary.first_non_finite(), None);
+    summary.bounded_joints[4].max_speed = f64::NAN;
+    assert_eq!(
+        summary.first_non_finite().map(|(k, _)| k),
+        Some("bounded_joints[4].max_speed".to_string())
+    );
 }
 
 // Defect 2: endless or absurd runs accepted.
