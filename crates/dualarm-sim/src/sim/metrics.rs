@@ -75,7 +75,8 @@ pub struct BoundedJointSummary {
     /// Whether a command exceeded the speed bound (`max_speed > max_velocity`).
     pub speed_exceeded: bool,
     /// With an acceleration bound: the largest change of the command per second between
-    /// consecutive steps, `max_k |q̇_k − q̇_{k−1}|/Δt`.
+    /// consecutive steps, `max_k |q̇_k − q̇_{k−1}|/Δt`, the first step's from rest (`q̇_{−1} = 0`,
+    /// the controller's previous command at construction).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub max_command_change_per_s: Option<f64>,
 }
@@ -661,10 +662,10 @@ impl Accumulator {
             let b = &track.bound;
             track.min_margin = track.min_margin.min((qi - b.lower).min(b.upper - qi));
             track.max_speed = track.max_speed.max(u.abs());
-            if self.steps_seen >= 1 {
-                let change = (u - self.previous[track.index]).abs() / self.period_s;
-                track.max_change = track.max_change.max(change);
-            }
+            // The first step too: the controller starts from the previous command zero (the rig at
+            // rest), and its acceleration bound holds the first command within a·Δt of it.
+            let change = (u - self.previous[track.index]).abs() / self.period_s;
+            track.max_change = track.max_change.max(change);
         }
 
         // Continuity: the velocity jump at k uses k−1, k; the acceleration jump k−2, k−1, k. Both
@@ -974,6 +975,34 @@ mod tests {
         let json = serde_json::to_value(free.summary()).unwrap();
         assert!(json.get("min_margin").is_none() && json.get("upper").is_none());
         assert_eq!(json["violated"], false);
+    }
+
+    /// The controller starts from the previous command zero and bounds the first command's change
+    /// from it: so does `max_command_change_per_s` (a first command of 0.5 rad/s at Δt = 1 ms is a
+    /// change of 500 rad/s², however smooth the steps after it).
+    #[test]
+    fn the_command_change_counts_the_first_step_from_rest() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../scenarios/paper/case3_pib_exact_hard.toml");
+        let mut scenario = Scenario::load(&path).unwrap();
+        let joint = 1; // q_A2
+        scenario.controller.bounds.as_mut().unwrap().joints[joint].max_acceleration = 2.0;
+        let mut accumulator = Accumulator::new(&scenario);
+        let n = scenario.rig.dof();
+        let relative = vec![[0.0; 2]; scenario.rig.arm_count()];
+        let tasks = vec![[0.0; 3]; scenario.tasks.len()];
+        let q = scenario.initial_joints.clone();
+        let mut command = vec![0.0; n];
+        command[joint] = 0.5;
+        let status = StepStatus::default();
+        for k in 0..3 {
+            let t = k as f64 * scenario.period_s;
+            let errors = StepErrors::default();
+            accumulator.record(k, t, &errors, &relative, &tasks, &q, &command, &status);
+        }
+        let summary = accumulator.summary(&scenario, "P_AB");
+        let change = summary.bounded_joints[joint].max_command_change_per_s;
+        assert_eq!(change, Some(0.5 / scenario.period_s));
     }
 
     #[test]

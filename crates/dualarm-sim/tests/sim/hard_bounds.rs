@@ -376,7 +376,10 @@ fn the_summary_lists_every_bounded_joint_with_the_margins_and_speeds_of_its_log(
         match entry.max_acceleration {
             Some(a) => {
                 assert_eq!(a, bound.max_acceleration);
-                let change = dq
+                // The first command's change from rest included.
+                let change = std::iter::once(0.0)
+                    .chain(dq.iter().copied())
+                    .collect::<Vec<_>>()
                     .windows(2)
                     .map(|w| (w[1] - w[0]).abs() / dt)
                     .fold(0.0f64, f64::max);
