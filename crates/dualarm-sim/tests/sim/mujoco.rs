@@ -560,12 +560,12 @@ fn on_the_simulated_robots_the_bound_holds_with_their_latency_and_not_without() 
     let kept = with.max_bound_violation_rad;
     assert!(kept <= 5e-4, "{kept}");
     // Every joint of the three arms within its speed bound, with its acceleration bound where it
-    // has one (q_A5: 1 rad/s²; a command's change may exceed it only in a failed step).
+    // has one (q_A5: 1 rad/s²; a failed step brakes within it too).
     assert_eq!(with.bounded_joints.len(), 21);
     for j in &with.bounded_joints {
         assert!(!j.speed_exceeded, "{j:?}");
         if let (Some(a), Some(change)) = (j.max_acceleration, j.max_command_change_per_s) {
-            assert!(with.failed_steps > 0 || change <= a * (1.0 + 1e-9), "{j:?}");
+            assert!(change <= a * (1.0 + 1e-9), "{j:?}");
         }
     }
 }

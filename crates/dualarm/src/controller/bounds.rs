@@ -488,7 +488,8 @@ impl BoundState {
         report
     }
 
-    /// Records the command sent this period (zeros when the step failed): the acceleration bound's
+    /// Records the command sent this period (a failed step's braking command, [`BoundState::brake`];
+    /// `None`: zeros, for a step whose output had the wrong length): the acceleration bound's
     /// previous command and, with a latency, the newest command in flight.
     pub fn record(&mut self, command: Option<&[f64]>) {
         match command {

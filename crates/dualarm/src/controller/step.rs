@@ -430,8 +430,9 @@ impl Controller {
                 bounds.record(ok.then_some(&*out));
             }
             if !ok {
-                // The zero command holds nothing of any level: say so rather than leave the
-                // defaults (scale 1: "the level fits") or a solve's report of a command not sent.
+                // The zero or braking command holds nothing of any level: say so rather than leave
+                // the defaults (scale 1: "the level fits") or a solve's report of a command not
+                // sent.
                 let count = status.level_count.min(MAX_LEVELS);
                 for level in &mut status.levels[..count] {
                     level.scale = 0.0;
@@ -469,8 +470,8 @@ impl Controller {
 
     /// The box of admissible joint velocities of the last step (lower, upper; rad/s or m/s), or
     /// `None` without hard bounds. A step that failed before computing its box (wrong length,
-    /// non-finite position, missing target) leaves the box of the step before, which the zero it
-    /// sent need not lie in.
+    /// non-finite position, missing target) leaves the box of the step before, which the command it
+    /// sent (zero, or braking) need not lie in.
     pub fn velocity_box(&self) -> Option<(&[f64], &[f64])> {
         self.bounds
             .as_ref()
