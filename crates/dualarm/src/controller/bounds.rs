@@ -507,8 +507,9 @@ impl BoundState {
 
     /// The command of a failed step, into `out` (one entry per joint): each joint's previous
     /// command moved towards zero by `a·Δt` (the hardest braking its acceleration bound allows;
-    /// zero without one), within its speed bound. A joint moving within its box stops this way
-    /// before its position bounds (the braking bound).
+    /// zero without one), within its speed bound. A joint whose previous command came from a
+    /// feasible box stops this way before its position bounds (the braking bound); after an
+    /// infeasible step, or a previous command set from outside, it may not.
     pub fn brake(&self, out: &mut [f64]) {
         let dt = self.bounds.period_s;
         for ((o, &previous), bound) in out.iter_mut().zip(&self.previous).zip(&self.bounds.joints) {

@@ -313,6 +313,7 @@ impl Hierarchy {
         if let Err(e) = self.check(levels, bottom, out) {
             out.fill(0.0);
             self.levels_used = 0;
+            self.bottom_projected_valid = false;
             return Err(e);
         }
         self.levels_used = levels.len();

@@ -689,7 +689,34 @@ fn under_acceleration_bounds_a_failed_step_brakes_within_them() {
         }
         let fastest = previous.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         assert!(fastest > 0.3, "{form:?}: only {fastest} rad/s");
-        // Then the sensors fail: the commands ramp down at a·Δt per period, to zero.
+        // A short failure: three braking steps, then a good step continues from the braking
+        // command (still fast) within a·Δt, not from zero.
+        let mut bad = q.clone();
+        bad[4] = f64::NAN;
+        let mut braking = previous;
+        for _ in 0..3 {
+            let status = c.controller.step(&bad, &mut out);
+            assert_eq!(status.outcome, StepOutcome::NonFiniteInput);
+            braking = out;
+            for i in 0..6 {
+                q[i] += out[i] * dt;
+            }
+        }
+        let braking_fastest = braking.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        assert!(braking_fastest > 10.0 * a * dt, "{form:?}: {braking:?}");
+        assert_eq!(c.controller.step(&q, &mut out).outcome, StepOutcome::Ok);
+        for i in 0..6 {
+            assert!(
+                (out[i] - braking[i]).abs() <= a * dt * (1.0 + 1e-12),
+                "{form:?} joint {i}: {} after braking at {}",
+                out[i],
+                braking[i]
+            );
+            q[i] += out[i] * dt;
+        }
+        previous = out;
+        let fastest = previous.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        // Then the sensors fail for good: the commands ramp down at a·Δt per period, to zero.
         let mut bad = q.clone();
         bad[4] = f64::NAN;
         let mut stopped = None;
