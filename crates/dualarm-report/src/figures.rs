@@ -338,6 +338,9 @@ fn range_of(v: &[f64]) -> (f64, f64) {
 
 /// Fig. 2a: w(α) over the band, smooth (eq. 15) and binary, for each band width β of the run.
 fn activation(limited: &[Limited]) -> Result<Figure> {
+    if limited.is_empty() {
+        bail!("the run has no limited joint");
+    }
     let mut bands: Vec<f64> = Vec::new();
     for l in limited {
         for b in l.lines.as_ref().map(LimitLines::bands).unwrap_or_default() {

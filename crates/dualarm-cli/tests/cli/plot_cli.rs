@@ -337,6 +337,36 @@ fn check_figures(dir: &Path, f: &Fixture, with_arms: bool) {
     }
 }
 
+/// A run without any limited joint (no `joint_limits`, no repulsion columns): the figures of the
+/// limits (Fig. 2a, 4, 10) are left out with a note each, the others drawn.
+#[test]
+fn a_run_without_limited_joints_leaves_out_the_figures_of_the_limits() {
+    let tmp = tempfile::tempdir().unwrap();
+    let f = Fixture {
+        limits: Vec::new(),
+        ..planar()
+    };
+    let run = tmp.path().join("run");
+    write_run(&run, &f, "smooth", None, true);
+    let out = dualarm(&["plot", run.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let err = stderr(&out);
+    for stem in ["fig2a_activation", "fig4_joint_space", "fig10_joint_limits"] {
+        assert!(
+            err.contains(&format!("{stem} not drawn: the run has no limited joint")),
+            "{err}"
+        );
+        assert!(!run.join(format!("figures/{stem}.svg")).exists(), "{stem}");
+    }
+    for stem in [
+        "fig5_cartesian_paths",
+        "fig6_joint_velocities",
+        "fig9_errors",
+    ] {
+        assert!(run.join(format!("figures/{stem}.svg")).exists(), "{stem}");
+    }
+}
+
 #[test]
 fn every_figure_kind_is_drawn_for_a_planar_run() {
     let tmp = tempfile::tempdir().unwrap();
