@@ -431,6 +431,17 @@ pub(crate) struct BoundState {
     ahead: Vec<f64>,
 }
 
+/// One joint's braking command after `previous` (see [`BoundState::brake`]).
+fn braked(previous: f64, bound: &JointBound, dt: f64, max_speed: f64) -> f64 {
+    let step = bound.max_acceleration * dt;
+    let speed = bound.max_velocity.min(max_speed);
+    if step.is_finite() {
+        (previous - previous.clamp(-step, step)).clamp(-speed, speed)
+    } else {
+        0.0
+    }
+}
+
 impl BoundState {
     pub fn new(bounds: &JointBounds, max_speed: f64) -> BoundState {
         let n = bounds.joints.len();
@@ -489,12 +500,19 @@ impl BoundState {
     }
 
     /// Records the command sent this period (a failed step's braking command, [`BoundState::brake`];
-    /// `None`: zeros, for a step whose output had the wrong length): the acceleration bound's
-    /// previous command and, with a latency, the newest command in flight.
+    /// `None`: a step that could not write its command, its output of the wrong length, counts as
+    /// one that sent the braking command, so that the next step's acceleration bound starts from
+    /// it rather than from rest): the acceleration bound's previous command and, with a latency,
+    /// the newest command in flight.
     pub fn record(&mut self, command: Option<&[f64]>) {
         match command {
             Some(c) if c.len() == self.previous.len() => self.previous.copy_from_slice(c),
-            _ => self.previous.fill(0.0),
+            _ => {
+                let dt = self.bounds.period_s;
+                for (previous, bound) in self.previous.iter_mut().zip(&self.bounds.joints) {
+                    *previous = braked(*previous, bound, dt, self.max_speed);
+                }
+            }
         }
         let d = self.bounds.latency_periods;
         if d > 0 {
@@ -513,13 +531,7 @@ impl BoundState {
     pub fn brake(&self, out: &mut [f64]) {
         let dt = self.bounds.period_s;
         for ((o, &previous), bound) in out.iter_mut().zip(&self.previous).zip(&self.bounds.joints) {
-            let step = bound.max_acceleration * dt;
-            let speed = bound.max_velocity.min(self.max_speed);
-            *o = if step.is_finite() {
-                (previous - previous.clamp(-step, step)).clamp(-speed, speed)
-            } else {
-                0.0
-            };
+            *o = braked(previous, bound, dt, self.max_speed);
         }
     }
 
@@ -664,7 +676,8 @@ mod tests {
         );
         assert_eq!(expected.outside, 1, "predicted: q_2 {} is out", ahead[1]);
         assert_eq!(report.outside, 1, "measured: q_2 {} is out", q[1]);
-        // A failed step sends zero: it counts as a command in flight.
+        // A step that could not write its command counts as braking (zero here, without an
+        // acceleration bound), and as a command in flight.
         state.record(None);
         let ahead = [q[0] + commands[2][0] * dt, q[1] + commands[2][1] * dt];
         state.update(&q);

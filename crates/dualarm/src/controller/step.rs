@@ -417,6 +417,8 @@ impl Controller {
     /// brakes that joint as hard as its bound allows instead (its previous command moved towards
     /// zero by `a·Δt`), so that a robot at speed is not told to stop within one period; and it
     /// reports every level's scale and `bounds.min_scale` as 0 (the command holds nothing of them).
+    /// A step that cannot write its command (`out` of the wrong length) counts as one that sent
+    /// the braking command: the next step's acceleration bound starts from it.
     pub fn step(&mut self, q: &[f64], out: &mut [f64]) -> StepStatus {
         let mut status = self.step_inner(q, out);
         if let Some(bounds) = self.bounds.as_mut() {

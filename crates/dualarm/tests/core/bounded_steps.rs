@@ -658,7 +658,8 @@ fn a_failed_step_reports_that_no_level_contributed() {
 /// Under acceleration bounds a failed step (a non-finite position, a missing target) does not tell
 /// a robot at speed to stop within one period: each joint's command moves towards zero by `a·Δt`,
 /// step after step, until it is zero; the position bounds hold on the way (the braking bound), and
-/// a step that succeeds again starts from the braking command. Without an acceleration bound the
+/// a step that succeeds again starts from the braking command (also after a step that could not
+/// write its command). Without an acceleration bound the
 /// command is zero, as without hard bounds.
 #[test]
 fn under_acceleration_bounds_a_failed_step_brakes_within_them() {
@@ -709,6 +710,26 @@ fn under_acceleration_bounds_a_failed_step_brakes_within_them() {
             assert!(
                 (out[i] - braking[i]).abs() <= a * dt * (1.0 + 1e-12),
                 "{form:?} joint {i}: {} after braking at {}",
+                out[i],
+                braking[i]
+            );
+            q[i] += out[i] * dt;
+        }
+        previous = out;
+        // A step that cannot write its command (an output of the wrong length) counts as one
+        // that braked: the next good step is within a·Δt of the braking command, not of rest.
+        let mut short = [0.0; 5];
+        let status = c.controller.step(&q, &mut short);
+        assert_eq!(status.outcome, StepOutcome::WrongLength);
+        let braking = previous.map(|v| v - v.clamp(-a * dt, a * dt));
+        for i in 0..6 {
+            q[i] += braking[i] * dt;
+        }
+        assert_eq!(c.controller.step(&q, &mut out).outcome, StepOutcome::Ok);
+        for i in 0..6 {
+            assert!(
+                (out[i] - braking[i]).abs() <= a * dt * (1.0 + 1e-12),
+                "{form:?} joint {i}: {} after an unwritten step braking at {}",
                 out[i],
                 braking[i]
             );
