@@ -468,11 +468,17 @@ impl<'de, O: Deserialize<'de>, A> ArmTables<O, A> {
     /// The own keys: the names of `O`'s fields, as its derived `Deserialize` gives them to the
     /// deserializer.
     pub fn own_keys() -> &'static [&'static str] {
-        let mut fields: &'static [&'static str] = &[];
-        // Only records the fields: the result is always the error that stops `O` there.
-        let _ = O::deserialize(FieldNames(&mut fields));
-        fields
+        field_names::<O>()
     }
+}
+
+/// The names of the fields of `T` (a struct deriving `Deserialize`), as its derived
+/// `Deserialize` gives them to the deserializer; none for a type that is not such a struct.
+fn field_names<'de, T: Deserialize<'de>>() -> &'static [&'static str] {
+    let mut fields: &'static [&'static str] = &[];
+    // Only records the fields: the result is always the error that stops `T` there.
+    let _ = T::deserialize(FieldNames(&mut fields));
+    fields
 }
 
 /// A deserializer that only records the field names of the struct asked of it.
@@ -622,9 +628,7 @@ impl<'de, A: Deserialize<'de>> Visitor<'de> for ArmTable<'_, A> {
 
 impl<'de, A: Deserialize<'de>> ArmTable<'_, A> {
     fn unknown<E: de::Error>(&self) -> E {
-        let mut arm_keys: &'static [&'static str] = &[];
-        // Only records the fields (the result is the error that stops `A` there).
-        let _ = A::deserialize(FieldNames(&mut arm_keys));
+        let arm_keys = field_names::<A>();
         let quoted = |keys: &[&str]| {
             keys.iter()
                 .map(|k| format!("`{k}`"))

@@ -809,18 +809,18 @@ fn bound_tracks(scenario: &Scenario) -> Vec<BoundTrack> {
     let Some(bounds) = &scenario.controller.bounds else {
         return Vec::new();
     };
-    let mut tracks = Vec::with_capacity(bounds.joints.len());
-    for (arm, name) in scenario.rig.arms().iter().zip(scenario.rig.names()) {
-        for (i, joint) in arm.model.joints().iter().enumerate() {
-            let index = tracks.len();
-            let Some(&bound) = bounds.joints.get(index) else {
-                return tracks;
-            };
-            tracks.push(BoundTrack {
-                arm: name.clone(),
-                joint: i + 1,
+    let rig = &scenario.rig;
+    bounds
+        .joints
+        .iter()
+        .enumerate()
+        .filter_map(|(index, &bound)| {
+            let (arm, local) = rig.arm_of_joint(index)?;
+            Some(BoundTrack {
+                arm: rig.names()[arm].clone(),
+                joint: local + 1,
                 index,
-                unit: match joint.kind {
+                unit: match rig.arms()[arm].model.joints()[local].kind {
                     JointKind::Revolute => "rad",
                     JointKind::Prismatic => "m",
                 },
@@ -828,10 +828,9 @@ fn bound_tracks(scenario: &Scenario) -> Vec<BoundTrack> {
                 min_margin: f64::INFINITY,
                 max_speed: 0.0,
                 max_change: 0.0,
-            });
-        }
-    }
-    tracks
+            })
+        })
+        .collect()
 }
 
 impl BoundTrack {

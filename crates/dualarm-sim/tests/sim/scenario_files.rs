@@ -509,15 +509,21 @@ fn errors_inside_a_task_table_name_the_key_and_its_line() {
     );
 }
 
-/// The hardware model takes one table per arm, `[robot.NAME]`, whatever the arms' names.
-#[test]
-fn the_hardware_model_takes_a_table_per_named_arm() {
-    let three = std::fs::read_to_string(root().join("scenarios/stack/three_planar_line.toml"))
+/// `scenarios/stack/three_planar_line.toml` with its model paths made absolute (to parse it from
+/// anywhere).
+fn three_planar_line() -> String {
+    std::fs::read_to_string(root().join("scenarios/stack/three_planar_line.toml"))
         .unwrap()
         .replace(
             "../../models/",
             &format!("{}/", root().join("models").display()),
-        );
+        )
+}
+
+/// The hardware model takes one table per arm, `[robot.NAME]`, whatever the arms' names.
+#[test]
+fn the_hardware_model_takes_a_table_per_named_arm() {
+    let three = three_planar_line();
     let hardware = |tables: &str| {
         three.replace(
             "[robot]\nmodel = \"ideal\"",
@@ -558,12 +564,7 @@ fn the_hardware_model_takes_a_table_per_named_arm() {
 /// model's own keys and the line (the visitor the physics model shares).
 #[test]
 fn a_misspelled_own_key_of_the_hardware_model_names_the_own_keys() {
-    let three = std::fs::read_to_string(root().join("scenarios/stack/three_planar_line.toml"))
-        .unwrap()
-        .replace(
-            "../../models/",
-            &format!("{}/", root().join("models").display()),
-        );
+    let three = three_planar_line();
     let text = three.replace(
         "[robot]\nmodel = \"ideal\"",
         "[robot]\nmodel = \"hardware\"\nsed = 7\n",

@@ -500,18 +500,17 @@ impl BoundState {
     }
 
     /// Records the command sent this period (a failed step's braking command, [`BoundState::brake`];
-    /// `None`: a step that could not write its command, its output of the wrong length, counts as
-    /// one that sent the braking command, so that the next step's acceleration bound starts from
-    /// it rather than from rest): the acceleration bound's previous command and, with a latency,
-    /// the newest command in flight.
-    pub fn record(&mut self, command: Option<&[f64]>) {
-        match command {
-            Some(c) if c.len() == self.previous.len() => self.previous.copy_from_slice(c),
-            _ => {
-                let dt = self.bounds.period_s;
-                for (previous, bound) in self.previous.iter_mut().zip(&self.bounds.joints) {
-                    *previous = braked(*previous, bound, dt, self.max_speed);
-                }
+    /// a `command` of the wrong length, which a step could not write, counts as the braking
+    /// command, so that the next step's acceleration bound starts from it rather than from rest):
+    /// the acceleration bound's previous command and, with a latency, the newest command in
+    /// flight.
+    pub fn record(&mut self, command: &[f64]) {
+        if command.len() == self.previous.len() {
+            self.previous.copy_from_slice(command);
+        } else {
+            let dt = self.bounds.period_s;
+            for (previous, bound) in self.previous.iter_mut().zip(&self.bounds.joints) {
+                *previous = braked(*previous, bound, dt, self.max_speed);
             }
         }
         let d = self.bounds.latency_periods;
@@ -660,7 +659,7 @@ mod tests {
         let (mut lower, mut upper) = ([0.0; 2], [0.0; 2]);
         let commands = [[1.0, -0.5], [2.0, 0.25], [-1.5, 1.0]];
         for c in &commands {
-            state.record(Some(c));
+            state.record(c);
         }
         // In flight: the last two commands sent.
         let q = [0.98, 1.004];
@@ -678,7 +677,7 @@ mod tests {
         assert_eq!(report.outside, 1, "measured: q_2 {} is out", q[1]);
         // A step that could not write its command counts as braking (zero here, without an
         // acceleration bound), and as a command in flight.
-        state.record(None);
+        state.record(&[]);
         let ahead = [q[0] + commands[2][0] * dt, q[1] + commands[2][1] * dt];
         state.update(&q);
         bounds.velocity_box(&ahead, &[0.0; 2], 10.0, &mut lower, &mut upper);
@@ -703,7 +702,7 @@ mod tests {
             },
             10.0,
         );
-        plain.record(Some(&[1.0, 1.0]));
+        plain.record(&[1.0, 1.0]);
         plain.update(&q);
         bounds.velocity_box(&q, &[1.0; 2], 10.0, &mut lower, &mut upper);
         assert_eq!(

@@ -427,10 +427,8 @@ impl Controller {
             let ok = status.outcome == StepOutcome::Ok;
             if !ok && out.len() == bounds.previous.len() {
                 bounds.brake(out);
-                bounds.record(Some(out));
-            } else {
-                bounds.record(ok.then_some(&*out));
             }
+            bounds.record(out);
             if !ok {
                 // The zero or braking command holds nothing of any level: say so rather than leave
                 // the defaults (scale 1: "the level fits") or a solve's report of a command not

@@ -655,6 +655,29 @@ fn a_failed_step_reports_that_no_level_contributed() {
     assert!(status.bounds.min_scale > 0.0, "{:?}", status.bounds);
 }
 
+/// One good step at `q` (then moved by it over `dt`): its command, which must lie within `a·dt`
+/// of `braking` on every joint.
+fn continues_from(
+    c: &mut pair::Cooperative,
+    q: &mut [f64],
+    braking: &[f64; 6],
+    (a, dt): (f64, f64),
+    what: &str,
+) -> [f64; 6] {
+    let mut out = [0.0; 6];
+    assert_eq!(c.controller.step(q, &mut out).outcome, StepOutcome::Ok);
+    for i in 0..6 {
+        assert!(
+            (out[i] - braking[i]).abs() <= a * dt * (1.0 + 1e-12),
+            "{what} joint {i}: {} after braking at {}",
+            out[i],
+            braking[i]
+        );
+        q[i] += out[i] * dt;
+    }
+    out
+}
+
 /// Under acceleration bounds a failed step (a non-finite position, a missing target) does not tell
 /// a robot at speed to stop within one period: each joint's command moves towards zero by `a·Δt`,
 /// step after step, until it is zero; the position bounds hold on the way (the braking bound), and
@@ -705,17 +728,7 @@ fn under_acceleration_bounds_a_failed_step_brakes_within_them() {
         }
         let braking_fastest = braking.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         assert!(braking_fastest > 10.0 * a * dt, "{form:?}: {braking:?}");
-        assert_eq!(c.controller.step(&q, &mut out).outcome, StepOutcome::Ok);
-        for i in 0..6 {
-            assert!(
-                (out[i] - braking[i]).abs() <= a * dt * (1.0 + 1e-12),
-                "{form:?} joint {i}: {} after braking at {}",
-                out[i],
-                braking[i]
-            );
-            q[i] += out[i] * dt;
-        }
-        previous = out;
+        previous = continues_from(&mut c, &mut q, &braking, (a, dt), &format!("{form:?}"));
         // A step that cannot write its command (an output of the wrong length) counts as one
         // that braked: the next good step is within a·Δt of the braking command, not of rest.
         let mut short = [0.0; 5];
@@ -725,17 +738,8 @@ fn under_acceleration_bounds_a_failed_step_brakes_within_them() {
         for i in 0..6 {
             q[i] += braking[i] * dt;
         }
-        assert_eq!(c.controller.step(&q, &mut out).outcome, StepOutcome::Ok);
-        for i in 0..6 {
-            assert!(
-                (out[i] - braking[i]).abs() <= a * dt * (1.0 + 1e-12),
-                "{form:?} joint {i}: {} after an unwritten step braking at {}",
-                out[i],
-                braking[i]
-            );
-            q[i] += out[i] * dt;
-        }
-        previous = out;
+        let what = format!("{form:?}, after an unwritten step");
+        previous = continues_from(&mut c, &mut q, &braking, (a, dt), &what);
         let fastest = previous.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         // Then the sensors fail for good: the commands ramp down at a·Δt per period, to zero.
         let mut bad = q.clone();

@@ -219,13 +219,8 @@ mod tests {
             "_position",
             "_velocity",
         ];
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        let mut next = |n: usize| {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state % n as u64) as usize
-        };
+        let mut rng = dualarm::random::Rng::new(0x2545_f491_4f6c_dd1d);
+        let mut next = |n: usize| (rng.next_u64() % n as u64) as usize;
         let mut names = Vec::new();
         while names.len() < 300 {
             let name: String = (0..1 + next(4))
