@@ -672,6 +672,9 @@ impl JointBound {
 ///         it (0: at once; at most 100): the position bounds are then kept at the position where
 ///         the command starts to act, predicted from the commands sent before it (a robot with a
 ///         delay would otherwise overshoot a bound and oscillate about it).
+///     max_scale_rise_per_s: how fast a level's scale may rise, per second (> 0; None, the
+///         default, or `inf`: at once): a level that was scaled down comes back to its full velocity over
+///         at least `(1 - s) / max_scale_rise_per_s` seconds instead of in one period.
 ///
 /// Raises:
 ///     dualarm.ConfigError: a period, speed bound or entry out of range (the message names the
@@ -684,13 +687,15 @@ pub struct JointBounds {
     period_s: f64,
     max_velocity: f64,
     latency_periods: usize,
+    max_scale_rise_per_s: f64,
 }
 
 impl JointBounds {
     /// The library's bounds for `rig`: the models' ranges narrowed by the entries.
     fn resolve(&self, py: Python<'_>, rig: &LibRig) -> PyResult<LibJointBounds> {
         let mut bounds = LibJointBounds::from_rig(rig, self.period_s, self.max_velocity)
-            .with_latency(self.latency_periods);
+            .with_latency(self.latency_periods)
+            .with_max_scale_rise(self.max_scale_rise_per_s);
         let mut given = vec![false; rig.dof()];
         for (joint, shown, bound) in &self.joints {
             let what = format!("bounds[{shown}]");
@@ -745,18 +750,28 @@ fn stacked_joint_name(rig: &LibRig, index: usize) -> String {
 #[pymethods]
 impl JointBounds {
     #[new]
-    #[pyo3(signature = (joints, period_s, max_velocity = 10.0, latency_periods = 0))]
+    #[pyo3(signature = (
+        joints,
+        period_s,
+        max_velocity = 10.0,
+        latency_periods = 0,
+        max_scale_rise_per_s = None
+    ))]
     fn new(
         joints: &Bound<'_, PyDict>,
         period_s: f64,
         max_velocity: f64,
         latency_periods: usize,
+        max_scale_rise_per_s: Option<f64>,
     ) -> PyResult<JointBounds> {
-        // The library's checks, on the period, the latency and the default speed bound.
+        let max_scale_rise_per_s = max_scale_rise_per_s.unwrap_or(f64::INFINITY);
+        // The library's checks, on the period, the latency, the scale's rise limit and the
+        // default speed bound.
         LibJointBounds {
             period_s,
             joints: Vec::new(),
             latency_periods,
+            max_scale_rise_per_s,
         }
         .validate(0)
         .map_err(|e| config_error(format!("bounds: {e}")))?;
@@ -783,7 +798,14 @@ impl JointBounds {
             period_s,
             max_velocity,
             latency_periods,
+            max_scale_rise_per_s,
         })
+    }
+
+    /// How fast a level's scale may rise, per second (`inf`: at once).
+    #[getter]
+    fn max_scale_rise_per_s(&self) -> f64 {
+        self.max_scale_rise_per_s
     }
 
     /// The periods between sending a command and the joints moving by it.
@@ -806,11 +828,13 @@ impl JointBounds {
 
     fn __repr__(&self) -> String {
         format!(
-            "JointBounds({} joints given, period_s={}, max_velocity={}, latency_periods={})",
+            "JointBounds({} joints given, period_s={}, max_velocity={}, latency_periods={}, \
+             max_scale_rise_per_s={})",
             self.joints.len(),
             self.period_s,
             self.max_velocity,
-            self.latency_periods
+            self.latency_periods,
+            self.max_scale_rise_per_s
         )
     }
 }

@@ -323,6 +323,9 @@ def test_bad_bounds_name_the_arm_joint_and_field():
         JB({}, 0.001, latency_periods=101)
     with pytest.raises(OverflowError):
         JB({}, 0.001, latency_periods=-1)
+    for rise in (0.0, -1.0, math.nan):
+        with pytest.raises(dualarm.ConfigError, match=r"^bounds: max_scale_rise_per_s must be > 0"):
+            JB({}, 0.001, max_scale_rise_per_s=rise)
     with pytest.raises(TypeError, match=r"bounds\[\('a', 0\)\]: expected a dualarm.JointBound, got tuple"):
         JB({("a", 0): (-1.0, 1.0, 1.0)}, 0.001)
     # Joints are resolved against the rig when the controller is built.
@@ -393,3 +396,42 @@ def test_with_its_latency_a_delayed_joint_stops_at_its_bound():
         beyond[latency] = worst
     assert beyond[0] > 1e-3, beyond
     assert -1e-3 < beyond[2] <= 1e-12, beyond
+
+
+def test_a_scaled_level_comes_back_no_faster_than_its_rise_limit():
+    """A joint held at its bound scales the posture level down; once the target moves back inside
+    the level returns to full scale within a few periods without a rise limit (by a third in one
+    period), and by at most r*dt a period with `max_scale_rise_per_s=r`, the command inside the box
+    all the way."""
+    planar = dualarm.load_model(MODELS / "planar3r.toml")
+    rig = dualarm.Rig([planar, planar], bases=[None, [2.0, 0.0, 0.0, 0.0, 0.0, 0.0]])
+    q0 = np.array([0.3, 1.2, -0.6, 0.3, 1.2, -0.6])
+    dt, rise = 0.01, 2.0
+    largest_rise = {}
+    for limit in (math.inf, rise):
+        bounds = dualarm.JointBounds(
+            {("a", 1): dualarm.JointBound(-3.0, 1.3, 1.0)}, period_s=dt, max_scale_rise_per_s=limit
+        )
+        assert bounds.max_scale_rise_per_s == limit
+        assert f"max_scale_rise_per_s={limit:g}" in repr(bounds)
+        # Both of arm a's first joints at once: past the bound of q_a1 (scaled), then back inside.
+        far = dualarm.Task.posture("far", [0, 1], target=[0.6, 1.6], gain=10.0)
+        controller = dualarm.Controller(rig, [far], bounds=bounds)
+        q = q0.copy()
+        previous, worst, scaled = 1.0, 0.0, False
+        for k in range(200):
+            if k == 100:
+                controller.set_target("far", [0.6, 1.0])
+            qdot, status = controller.step(q)
+            assert status.ok, f"step {k}: {status.outcome}"
+            lower, upper = controller.velocity_box
+            assert np.all(qdot >= lower) and np.all(qdot <= upper), f"step {k}"
+            scale = status.levels[0].scale
+            scaled = scaled or scale < 0.5
+            worst = max(worst, scale - previous)
+            previous = scale
+            q = q + qdot * dt
+        assert scaled and previous == 1.0, (limit, previous)
+        largest_rise[limit] = worst
+    assert largest_rise[math.inf] > 10 * rise * dt, largest_rise
+    assert largest_rise[rise] <= rise * dt + 1e-12, largest_rise

@@ -272,7 +272,9 @@ class JointBounds:
     (the smaller speed wins); ``period_s`` is the control period Δt (s) the commands are sent at
     (the box keeps ``q + qdot*period_s`` inside); ``latency_periods`` the periods between sending
     a command and the joints moving by it (the position bounds are then kept where the command
-    starts to act)."""
+    starts to act); ``max_scale_rise_per_s`` how fast a level's scale may rise, per second (None
+    or inf: at once), so that a level that was scaled down comes back to its full velocity
+    gradually."""
 
     def __init__(
         self,
@@ -280,10 +282,14 @@ class JointBounds:
         period_s: float,
         max_velocity: float = 10.0,
         latency_periods: int = 0,
+        max_scale_rise_per_s: Optional[float] = None,
     ) -> None: ...
     @property
     def latency_periods(self) -> int:
         """The periods between sending a command and the joints moving by it."""
+    @property
+    def max_scale_rise_per_s(self) -> float:
+        """How fast a level's scale may rise, per second (inf: at once)."""
     @property
     def period_s(self) -> float:
         """Δt (s)."""

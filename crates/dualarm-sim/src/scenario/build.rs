@@ -226,12 +226,15 @@ pub(crate) fn build(file: ScenarioFile, path: &Path, options: &LoadOptions) -> R
         let d = b.whole(d, ranges::LATENCY_PERIODS, key)? as usize;
         match controller.bounds.as_mut() {
             Some(bounds) => bounds.latency_periods = d,
-            None => {
-                return Err(b.invalid(
-                    key,
-                    "has an effect only with hard bounds (controller.hard_bounds = true, or a position bound from a model or an entry)",
-                ))
-            }
+            None => return Err(b.invalid(key, ONLY_WITH_HARD_BOUNDS)),
+        }
+    }
+    if let Some(r) = c.max_scale_rise_per_s {
+        let key = "controller.max_scale_rise_per_s";
+        let r = b.range(r, &ranges::SCALE_RISE_PER_S, key)?;
+        match controller.bounds.as_mut() {
+            Some(bounds) => bounds.max_scale_rise_per_s = r,
+            None => return Err(b.invalid(key, ONLY_WITH_HARD_BOUNDS)),
         }
     }
 
@@ -1486,6 +1489,9 @@ impl Builder<'_> {
         Ok(out)
     }
 }
+
+/// Why a key of the hard bounds is refused in a scenario without them.
+const ONLY_WITH_HARD_BOUNDS: &str = "has an effect only with hard bounds (controller.hard_bounds = true, or a position bound from a model or an entry)";
 
 /// The scenario key behind an error of the library's stack validation (`Controller::new`, the one
 /// validator of a stack): the task's table, the joint's `joint_limits`, or the controller option.

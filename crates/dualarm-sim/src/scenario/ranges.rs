@@ -51,6 +51,9 @@ pub const MAX_DAMPING: ValueRange = ValueRange::closed(0.0, 10.0, "");
 /// `delay_periods` of the hardware model: `0..=10000` whole periods.
 pub const DELAY_PERIODS: (i64, i64) = (0, 10_000);
 
+/// `controller.max_scale_rise_per_s` of hard bounds: `(0, 10⁶]` per second.
+pub const SCALE_RISE_PER_S: ValueRange = ValueRange::above(0.0, 1e6, "1/s");
+
 /// `controller.latency_periods` of hard bounds: `0..=100` whole periods
 /// ([`dualarm::controller::JointBounds::MAX_LATENCY_PERIODS`]).
 pub const LATENCY_PERIODS: (i64, i64) = (
@@ -215,6 +218,10 @@ pub fn documented() -> Vec<(&'static str, String)> {
         ("controller.inverse.max_damping", MAX_DAMPING.to_string()),
         ("controller.max_joint_speed", MAX_SPEED.to_string()),
         ("controller.latency_periods", whole(LATENCY_PERIODS)),
+        (
+            "controller.max_scale_rise_per_s",
+            SCALE_RISE_PER_S.to_string(),
+        ),
         (
             "robot.seed",
             "whole number in 0..=9223372036854775807".into(),

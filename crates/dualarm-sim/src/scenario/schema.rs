@@ -386,6 +386,8 @@ pub struct ControllerFile {
     /// With hard bounds: the periods between sending a command and the joints moving by it (the
     /// position bounds are kept where the command starts to act); default 0.
     pub latency_periods: Option<i64>,
+    /// With hard bounds: how fast a level's scale may rise, per second (default: at once).
+    pub max_scale_rise_per_s: Option<f64>,
     /// `relative` (the paper's stack) or `independent` (no relative task: each arm follows its
     /// own world trajectory, as two independent controllers would).
     #[serde(default)]

@@ -1,7 +1,7 @@
-//! The scenario contract of hard joint bounds: `[controller] hard_bounds` and `latency_periods`,
-//! `max_velocity` and `max_acceleration` on `joint_limits` entries, the bounds built from the
-//! models' ranges narrowed by the entries, the summary's keys; the hard versions of the paper's
-//! cases keep every bound where the soft ones do not.
+//! The scenario contract of hard joint bounds: `[controller] hard_bounds`, `latency_periods` and
+//! `max_scale_rise_per_s`, `max_velocity` and `max_acceleration` on `joint_limits` entries, the
+//! bounds built from the models' ranges narrowed by the entries, the summary's keys; the hard
+//! versions of the paper's cases keep every bound where the soft ones do not.
 
 use std::path::Path;
 
@@ -110,6 +110,33 @@ fn the_latency_reaches_the_bounds_and_is_refused_without_them_by_name() {
     for bad in ["-1", "101"] {
         let text = with_controller(&base(), &format!("latency_periods = {bad}"));
         assert_names(&text, "controller.latency_periods", &["0..=100"]);
+    }
+}
+
+/// `max_scale_rise_per_s` reaches the bounds (default: none, +∞); it is refused without hard
+/// bounds, and out of range, by name and line.
+#[test]
+fn the_scale_rise_limit_reaches_the_bounds_and_is_refused_without_them_by_name() {
+    let s = parse(&with_controller(&base(), "max_scale_rise_per_s = 2.5"));
+    assert_eq!(
+        s.controller.bounds.as_ref().unwrap().max_scale_rise_per_s,
+        2.5
+    );
+    let default = parse(&base())
+        .controller
+        .bounds
+        .unwrap()
+        .max_scale_rise_per_s;
+    assert_eq!(default, f64::INFINITY);
+    let text = with_controller(&base(), "hard_bounds = false\nmax_scale_rise_per_s = 2.0");
+    assert_names(
+        &text,
+        "controller.max_scale_rise_per_s",
+        &["only with hard bounds", "(line "],
+    );
+    for bad in ["0.0", "-1.0", "2e6", "nan", "inf"] {
+        let text = with_controller(&base(), &format!("max_scale_rise_per_s = {bad}"));
+        assert_names(&text, "controller.max_scale_rise_per_s", &["(0, 1e6] 1/s"]);
     }
 }
 

@@ -570,6 +570,61 @@ fn on_the_simulated_robots_the_bound_holds_with_their_latency_and_not_without() 
     }
 }
 
+/// When q_A5 leaves its bound in `three_lwr_limit.toml`, A's pose level comes back from a scale of
+/// about 0.13; with the scenario's `max_scale_rise_per_s = 2` it does so over half a second, and
+/// the object is squeezed less than when it comes back within one period (measured: RMS internal
+/// force 4.3 N against 6.6 N, largest 74 N against 115 N, relative error 0.35 mm against 0.67 mm),
+/// the bound kept in both; the price is a longer way back to the path (19 mm against 17 mm).
+#[test]
+fn a_level_that_comes_back_gradually_squeezes_the_object_less() {
+    let text = std::fs::read_to_string(scenarios_dir().join("three_lwr_limit.toml")).unwrap();
+    let rise = "\nmax_scale_rise_per_s = 2.0\n";
+    assert!(text.contains(rise));
+    let path = scenarios_dir().join("three_lwr_limit_at_once.toml");
+    let at_once =
+        Scenario::parse(&text.replace(rise, "\n"), &path).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(
+        at_once
+            .controller
+            .bounds
+            .as_ref()
+            .unwrap()
+            .max_scale_rise_per_s,
+        f64::INFINITY
+    );
+    let (fast, gradual) = (run(&at_once), run(&load("three_lwr_limit.toml")));
+    let force = |s: &dualarm_sim::sim::Summary| s.physics.as_ref().unwrap().internal_wrench;
+    let (f, g) = (force(&fast), force(&gradual));
+    assert!(
+        g.rms_internal_force_n < 0.8 * f.rms_internal_force_n,
+        "RMS {} N gradually, {} N at once",
+        g.rms_internal_force_n,
+        f.rms_internal_force_n
+    );
+    assert!(
+        g.max_internal_force_n < 0.8 * f.max_internal_force_n,
+        "largest {} N gradually, {} N at once",
+        g.max_internal_force_n,
+        f.max_internal_force_n
+    );
+    assert!(
+        gradual.max_relative_position_error_m < 0.8 * fast.max_relative_position_error_m,
+        "{} m gradually, {} m at once",
+        gradual.max_relative_position_error_m,
+        fast.max_relative_position_error_m
+    );
+    for s in [&fast, &gradual] {
+        assert!(
+            s.max_bound_violation_rad <= 5e-4,
+            "{}",
+            s.max_bound_violation_rad
+        );
+    }
+    // A's pose level was scaled down, and came back.
+    let level = |s: &dualarm_sim::sim::Summary| s.levels[1].min_scale;
+    assert!(level(&gradual) < 0.2, "{}", level(&gradual));
+}
+
 #[test]
 fn a_physics_scenario_names_the_arm_without_dynamics_the_stray_table_and_the_lone_arm() {
     let text = std::fs::read_to_string(scenarios_dir().join(THREE)).unwrap();

@@ -156,6 +156,9 @@ pub enum BoundsError {
     /// A latency above [`JointBounds::MAX_LATENCY_PERIODS`].
     #[error("latency_periods must be at most {max}, got {0}", max = JointBounds::MAX_LATENCY_PERIODS)]
     Latency(usize),
+    /// A rise limit of the levels' scales that is not > 0 (+∞: none).
+    #[error("max_scale_rise_per_s must be > 0 (+inf: no limit), got {0}")]
+    ScaleRise(f64),
     /// Not one entry per joint.
     #[error("one entry per joint of the rig ({expected}), got {got}")]
     Count {
@@ -187,6 +190,13 @@ pub struct JointBounds {
     /// the position where the command starts to act, predicted from the d commands sent before it
     /// (module docs).
     pub latency_periods: usize,
+    /// r: how fast a level's scale may rise, per second (> 0; `f64::INFINITY`, the default: at
+    /// once). Each period a level takes the largest scale that fits in the box and is at most
+    /// `s_prev + r·Δt`, `s_prev` its scale in the step before (0 after a failed step); a scale
+    /// may fall at once. A level that was scaled down (its joints held at their bounds) comes back
+    /// to its full velocity over at least `(1 − s)/r` seconds instead of in one period, taking up
+    /// the task error it gathered at the gain of its feedback in one step (module docs).
+    pub max_scale_rise_per_s: f64,
 }
 
 impl JointBounds {
@@ -201,6 +211,7 @@ impl JointBounds {
         JointBounds {
             period_s,
             latency_periods: 0,
+            max_scale_rise_per_s: f64::INFINITY,
             joints: rig
                 .arms()
                 .iter()
@@ -221,13 +232,24 @@ impl JointBounds {
         self
     }
 
-    /// Checks the period, the latency and every joint against a rig of `dof` joints.
+    /// The same bounds with a limit on how fast a level's scale rises
+    /// ([`JointBounds::max_scale_rise_per_s`], per second).
+    pub fn with_max_scale_rise(mut self, per_s: f64) -> JointBounds {
+        self.max_scale_rise_per_s = per_s;
+        self
+    }
+
+    /// Checks the period, the latency, the scale's rise limit and every joint against a rig of
+    /// `dof` joints.
     pub fn validate(&self, dof: usize) -> Result<(), BoundsError> {
         if !(self.period_s.is_finite() && self.period_s > 0.0) {
             return Err(BoundsError::Period(self.period_s));
         }
         if self.latency_periods > JointBounds::MAX_LATENCY_PERIODS {
             return Err(BoundsError::Latency(self.latency_periods));
+        }
+        if self.max_scale_rise_per_s.is_nan() || self.max_scale_rise_per_s <= 0.0 {
+            return Err(BoundsError::ScaleRise(self.max_scale_rise_per_s));
         }
         if self.joints.len() != dof {
             return Err(BoundsError::Count {
@@ -429,6 +451,10 @@ pub(crate) struct BoundState {
     next: usize,
     /// The predicted positions `q̂` (with a latency).
     ahead: Vec<f64>,
+    /// Per level: its scale in the last step (1 at the start), and the limit on its scale in
+    /// this one ([`JointBounds::max_scale_rise_per_s`]).
+    scales: Vec<f64>,
+    pub scale_limits: Vec<f64>,
 }
 
 /// One joint's braking command after `previous` (see [`BoundState::brake`]).
@@ -443,7 +469,8 @@ fn braked(previous: f64, bound: &JointBound, dt: f64, max_speed: f64) -> f64 {
 }
 
 impl BoundState {
-    pub fn new(bounds: &JointBounds, max_speed: f64) -> BoundState {
+    /// Buffers for bounds over a stack of `levels` levels.
+    pub fn new(bounds: &JointBounds, max_speed: f64, levels: usize) -> BoundState {
         let n = bounds.joints.len();
         BoundState {
             bounds: bounds.clone(),
@@ -454,6 +481,30 @@ impl BoundState {
             sent: vec![0.0; n * bounds.latency_periods],
             next: 0,
             ahead: vec![0.0; n],
+            scales: vec![1.0; levels],
+            scale_limits: vec![1.0; levels],
+        }
+    }
+
+    /// This step's limit on each level's scale, `min(1, s_prev + r·Δt)`, into `scale_limits`
+    /// (all 1 without a rise limit).
+    pub fn limit_scales(&mut self) -> &[f64] {
+        let rise = self.bounds.max_scale_rise_per_s * self.bounds.period_s;
+        for (limit, previous) in self.scale_limits.iter_mut().zip(&self.scales) {
+            *limit = if rise.is_finite() {
+                (previous + rise).min(1.0)
+            } else {
+                1.0
+            };
+        }
+        &self.scale_limits
+    }
+
+    /// Records each level's scale in the step just taken (0 for a failed step's levels): the
+    /// next step's limits start from them.
+    pub fn record_scales(&mut self, scales: impl Iterator<Item = f64>) {
+        for (kept, scale) in self.scales.iter_mut().zip(scales) {
+            *kept = scale;
         }
     }
 
@@ -654,8 +705,9 @@ mod tests {
             period_s: dt,
             joints: vec![JointBound::new(-1.0, 1.0, 2.0); 2],
             latency_periods: 2,
+            max_scale_rise_per_s: f64::INFINITY,
         };
-        let mut state = BoundState::new(&bounds, 10.0);
+        let mut state = BoundState::new(&bounds, 10.0, 1);
         let (mut lower, mut upper) = ([0.0; 2], [0.0; 2]);
         let commands = [[1.0, -0.5], [2.0, 0.25], [-1.5, 1.0]];
         for c in &commands {
@@ -701,6 +753,7 @@ mod tests {
                 ..bounds.clone()
             },
             10.0,
+            1,
         );
         plain.record(&[1.0, 1.0]);
         plain.update(&q);
@@ -722,6 +775,41 @@ mod tests {
                 .contains("latency_periods must be at most 100"),
             "{e}"
         );
+    }
+
+    /// The limit on each level's scale is its last scale plus r·Δt, at most 1 (1 without a rise
+    /// limit, whatever the last scales); a rise limit that is not > 0 is refused by name.
+    #[test]
+    fn a_scale_limit_is_the_last_scale_plus_its_rise_over_a_period() {
+        let bounds = JointBounds {
+            period_s: 0.01,
+            joints: vec![JointBound::new(-1.0, 1.0, 2.0); 2],
+            latency_periods: 0,
+            max_scale_rise_per_s: 5.0,
+        };
+        let mut state = BoundState::new(&bounds, 10.0, 3);
+        assert_eq!(state.limit_scales(), &[1.0, 1.0, 1.0]);
+        state.record_scales([0.25, 0.0, 0.98].into_iter());
+        assert_eq!(state.limit_scales(), &[0.25 + 0.05, 0.05, 1.0]);
+        let mut free = BoundState::new(&bounds.clone().with_max_scale_rise(f64::INFINITY), 10.0, 3);
+        free.record_scales([0.25, 0.0, 0.98].into_iter());
+        assert_eq!(free.limit_scales(), &[1.0, 1.0, 1.0]);
+        for r in [0.0, -1.0, f64::NAN] {
+            let e = bounds
+                .clone()
+                .with_max_scale_rise(r)
+                .validate(2)
+                .unwrap_err();
+            assert!(matches!(e, BoundsError::ScaleRise(_)), "{e:?}");
+            assert!(
+                e.to_string().contains("max_scale_rise_per_s must be > 0"),
+                "{e}"
+            );
+        }
+        assert!(bounds
+            .with_max_scale_rise(f64::INFINITY)
+            .validate(2)
+            .is_ok());
     }
 
     #[test]

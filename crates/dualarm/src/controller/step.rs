@@ -387,7 +387,7 @@ impl Controller {
         let bounds = config
             .bounds
             .as_ref()
-            .map(|b| BoundState::new(b, config.max_joint_speed));
+            .map(|b| BoundState::new(b, config.max_joint_speed, levels.len()));
         Ok(Controller {
             bounds,
             hierarchy: Hierarchy::new(n, &shapes, config.form, config.inverse),
@@ -442,6 +442,8 @@ impl Controller {
                 status.bounds.at_edge = 0;
                 status.bounds.min_scale = 0.0;
             }
+            let count = status.level_count.min(MAX_LEVELS);
+            bounds.record_scales(status.levels[..count].iter().map(|l| l.scale));
         }
         status
     }
@@ -606,6 +608,7 @@ impl Controller {
         let views = &views[..level_count];
         if let Some(bounds) = bounds.as_mut() {
             let report = bounds.update(q);
+            bounds.limit_scales();
             status.bounds.feasible = report.infeasible == 0;
             status.bounds.infeasible_joints = report.infeasible.min(u16::MAX as usize) as u16;
             status.bounds.outside_joints = report.outside.min(u16::MAX as usize) as u16;
@@ -613,7 +616,13 @@ impl Controller {
                 lower: &bounds.lower,
                 upper: &bounds.upper,
             };
-            match hierarchy.solve_bounded(views, bottom, &velocity_box, command) {
+            match hierarchy.solve_bounded_limited(
+                views,
+                bottom,
+                &velocity_box,
+                &bounds.scale_limits,
+                command,
+            ) {
                 Ok(solve) => {
                     status.bounds.active = solve.active;
                     status.bounds.at_edge = solve.at_edge.min(u16::MAX as usize) as u16;

@@ -14,7 +14,8 @@
 //! λ its damping. For the first level (`Q = I`) the norm is that of the command itself,
 //! `½‖x₀ + w‖²`, so that the level is the bounded minimum-norm solution (the one without bounds
 //! when it fits). The level takes the largest feasible `s` (1 when the level fits in the box: then
-//! `w = M⁺·r` exactly as without bounds) and the `w(s)` of that scale. `s = 0` (the level adds
+//! `w = M⁺·r` exactly as without bounds), or the largest up to a limit `s_max < 1` the caller
+//! sets, and the `w(s)` of that scale. `s = 0` (the level adds
 //! nothing) is always feasible, since `x₀` is inside the box.
 //!
 //! `w(s)` is followed from `s = 0` upwards (a homotopy, as in parametric quadratic programming): with
@@ -219,7 +220,8 @@ impl BoundedSolver {
     /// (or `Qᵀ`) in place; `identity` says that Q is the identity (it is then never called).
     /// `premultiplied`, if given, holds `Q·Mᵣᵀ` as its row r for every selected row r of `M` (the
     /// caller projects them side by side; otherwise they are projected here one by one when
-    /// needed).
+    /// needed). `max_scale` ∈ [0, 1] limits the scale (1: none; the homotopy stops there even
+    /// when the level would fit).
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn solve_level<F: FnMut(&mut [f64], bool)>(
         &mut self,
@@ -232,6 +234,7 @@ impl BoundedSolver {
         bounds: &VelocityBox<'_>,
         identity: bool,
         projector: bool,
+        max_scale: f64,
         mut q: F,
     ) -> LevelOutcome {
         let n = self.n;
@@ -279,7 +282,7 @@ impl BoundedSolver {
         for i in 0..n {
             self.scratch[i] = self.x0[i] + self.g[i] + self.w1[i];
         }
-        if bounds.contains(&self.scratch) {
+        if max_scale >= 1.0 && bounds.contains(&self.scratch) {
             x.copy_from_slice(&self.scratch);
             return LevelOutcome {
                 scale: 1.0,
@@ -300,11 +303,11 @@ impl BoundedSolver {
         let mut last_s = -1.0f64;
         let mut broken = false;
         for _ in 0..(4 * n + 8) {
-            let event = self.next_event(bounds, s, just_added.filter(|_| last_s == s));
+            let event = self.next_event(bounds, s, just_added.filter(|_| last_s == s), max_scale);
             let (s_next, event) = event;
             match event {
                 Event::Done => {
-                    s = 1.0;
+                    s = max_scale;
                     break;
                 }
                 Event::Add(j, upper) => {
@@ -666,17 +669,18 @@ impl BoundedSolver {
         }
     }
 
-    /// The next event on the way from s to 1, and where it happens.
+    /// The next event on the way from s to `end` (1, or the level's limit), and where it happens.
     fn next_event(
         &self,
         bounds: &VelocityBox<'_>,
         s: f64,
         protected: Option<usize>,
+        end: f64,
     ) -> (f64, Event) {
         let n = self.n;
         let scale = self.b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let moving = 1e-12 * scale.max(1e-300);
-        let mut best = 1.0f64;
+        let mut best = end;
         let mut event = Event::Done;
         for j in 0..n {
             if self.is_active[j] {

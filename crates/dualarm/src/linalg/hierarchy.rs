@@ -352,6 +352,25 @@ impl Hierarchy {
         bounds: &VelocityBox<'_>,
         out: &mut [f64],
     ) -> Result<BoundedSolve, HierarchyError> {
+        self.solve_bounded_limited(levels, bottom, bounds, &[], out)
+    }
+
+    /// [`Hierarchy::solve_bounded`] with a limit on each level's scale: level i takes the largest
+    /// scale s ≤ `max_scales[i]` that fits in the box (a missing entry, or one of 1 or more: no
+    /// limit; one below 0 or NaN: 0). A level held below 1 this way is solved by saturation in
+    /// the null space even when the command without bounds fits (so are the levels below it), and
+    /// its report says its scale; the term below every level is not limited. Used to let a level
+    /// that was scaled come back at a bounded rate ([`crate::controller::JointBounds`]'s
+    /// `max_scale_rise_per_s`). [`BoundedSolve::active`] still says whether the command without
+    /// bounds left the box.
+    pub fn solve_bounded_limited(
+        &mut self,
+        levels: &[Level<'_>],
+        bottom: Option<&[f64]>,
+        bounds: &VelocityBox<'_>,
+        max_scales: &[f64],
+        out: &mut [f64],
+    ) -> Result<BoundedSolve, HierarchyError> {
         if bounds.lower.len() != self.n || bounds.upper.len() != self.n {
             out.fill(0.0);
             self.levels_used = 0;
@@ -366,9 +385,10 @@ impl Hierarchy {
             bottom_scale: 1.0,
             at_edge: 0,
         };
-        if !bounds.contains(out) {
-            result.active = true;
-            result.bottom_scale = self.saturate(levels, bottom, bounds, out);
+        let limit = |k: usize| level_limit(max_scales, k);
+        result.active = !bounds.contains(out);
+        if result.active || (0..levels.len()).any(|k| limit(k) < 1.0) {
+            result.bottom_scale = self.saturate(levels, bottom, bounds, max_scales, out);
         }
         result.at_edge = out
             .iter()
@@ -384,6 +404,7 @@ impl Hierarchy {
         levels: &[Level<'_>],
         bottom: Option<&[f64]>,
         bounds: &VelocityBox<'_>,
+        max_scales: &[f64],
         out: &mut [f64],
     ) -> f64 {
         let Hierarchy {
@@ -423,7 +444,8 @@ impl Hierarchy {
         bounds.clamp(x);
         for (k, level) in levels.iter().enumerate() {
             let h = level.jacobian.height();
-            if form == HierarchyForm::Paper && k > 0 {
+            let max_scale = level_limit(max_scales, k);
+            if form == HierarchyForm::Paper && k > 0 && max_scale >= 1.0 {
                 // A paper-form level that fits in the box contributes as eq. (16) does:
                 // P₁···P_{i−1}·(J_i⁺v_i + u_i).
                 scratch.fill(0.0);
@@ -520,6 +542,7 @@ impl Hierarchy {
                 bounds,
                 k == 0,
                 orthogonal(form, &reports[..k]),
+                max_scale,
                 |v, transpose| {
                     apply_null(form, above, projected_above, levels, spans, v, transpose)
                 },
@@ -553,6 +576,7 @@ impl Hierarchy {
                 bounds,
                 k == 0,
                 orthogonal(form, &reports[..k]),
+                1.0,
                 |v, transpose| {
                     apply_null(form, above, projected_above, levels, spans, v, transpose)
                 },
@@ -748,6 +772,17 @@ impl Hierarchy {
     /// What the last solve (and [`Hierarchy::evaluate`]) found at each level.
     pub fn reports(&self) -> &[LevelReport] {
         &self.reports[..self.levels_used]
+    }
+}
+
+/// Level k's limit on its scale from [`Hierarchy::solve_bounded_limited`]'s `max_scales`, in
+/// [0, 1] (NaN: 0).
+fn level_limit(max_scales: &[f64], k: usize) -> f64 {
+    match max_scales.get(k) {
+        Some(&limit) if limit >= 1.0 => 1.0,
+        Some(&limit) if limit > 0.0 => limit,
+        Some(_) => 0.0,
+        None => 1.0,
     }
 }
 
@@ -1004,13 +1039,107 @@ mod tests {
             again.bottom_projected_valid = false;
             if !bounds.contains(&out_again) {
                 binding += 1;
-                let scale = again.saturate(&levels, Some(&bottom), &bounds, &mut out_again);
+                let scale = again.saturate(&levels, Some(&bottom), &bounds, &[], &mut out_again);
                 assert_eq!(scale.to_bits(), a.bottom_scale.to_bits(), "trial {trial}");
             }
             let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
             assert_eq!(bits(&out_kept), bits(&out_again), "trial {trial}");
         }
         assert!(binding > 200, "only {binding} of 300 problems bind");
+    }
+
+    /// A level's scale limit in closed form, inside a box that holds every command: the first
+    /// level limited to c gives c times its command without bounds; the second level limited
+    /// (the first not) keeps the first level met exactly and adds c times its own contribution
+    /// (exact form: `q̇₁ + c·(J₂Pᴬ₁)⁺(v₂ − J₂q̇₁)`); a limit of 1 or more changes nothing, one of 0
+    /// (or below, or NaN) takes the level out. Both forms for the first level, both inverses.
+    #[test]
+    fn a_limited_scale_scales_the_level_in_closed_form() {
+        let n = 13;
+        let mut rng = Rng::new(23);
+        let wide = [1e3; 13];
+        let lower: Vec<f64> = wide.iter().map(|v| -v).collect();
+        let bounds = VelocityBox {
+            lower: &lower,
+            upper: &wide,
+        };
+        for trial in 0..40 {
+            let method = [InverseMethod::EXACT, InverseMethod::DAMPED][trial % 2];
+            let form = [HierarchyForm::Exact, HierarchyForm::Paper][(trial / 2) % 2];
+            let matrices = [
+                six(n, Components::ALL, &mut rng),
+                six(n, Components::POSITION, &mut rng),
+            ];
+            let desired: Vec<Vec<f64>> = (0..2)
+                .map(|_| (0..6).map(|_| rng.range(-1.0, 1.0)).collect())
+                .collect();
+            let levels: Vec<Level<'_>> = matrices
+                .iter()
+                .zip(&desired)
+                .map(|(m, d)| Level {
+                    jacobian: m,
+                    desired: d,
+                    joint_velocity: None,
+                })
+                .collect();
+            let shapes: Vec<LevelShape> = matrices.iter().map(|m| m.shape()).collect();
+            let mut h = Hierarchy::new(n, &shapes, form, method);
+            let c = rng.range(0.05, 0.95);
+            let close = |a: &[f64], b: &[f64]| {
+                let size = b.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+                a.iter().zip(b).all(|(x, y)| (x - y).abs() <= 1e-9 * size)
+            };
+            // The first level alone.
+            let mut free = vec![0.0; n];
+            h.solve(&levels[..1], None, &mut free).unwrap();
+            let mut limited = vec![0.0; n];
+            for (limit, factor) in [(c, c), (1.0, 1.0), (7.0, 1.0), (0.0, 0.0), (-1.0, 0.0)] {
+                h.solve_bounded_limited(&levels[..1], None, &bounds, &[limit], &mut limited)
+                    .unwrap();
+                let expected: Vec<f64> = free.iter().map(|v| factor * v).collect();
+                assert!(close(&limited, &expected), "trial {trial}, limit {limit}");
+                let scale = h.reports()[0].scale;
+                assert!(
+                    (scale - factor).abs() < 1e-12,
+                    "trial {trial}: scale {scale}"
+                );
+            }
+            h.solve_bounded_limited(&levels[..1], None, &bounds, &[f64::NAN], &mut limited)
+                .unwrap();
+            assert!(
+                limited.iter().all(|v| *v == 0.0),
+                "trial {trial}: NaN limit"
+            );
+            if form != HierarchyForm::Exact {
+                continue;
+            }
+            // The second level limited, exact form.
+            let mut first = vec![0.0; n];
+            h.solve(&levels[..1], None, &mut first).unwrap();
+            let mut both = vec![0.0; n];
+            h.solve(&levels, None, &mut both).unwrap();
+            h.solve_bounded_limited(&levels, None, &bounds, &[1.0, c], &mut limited)
+                .unwrap();
+            let expected: Vec<f64> = first
+                .iter()
+                .zip(&both)
+                .map(|(a, b)| a + c * (b - a))
+                .collect();
+            assert!(close(&limited, &expected), "trial {trial}: second level");
+            let reports = h.reports();
+            assert_eq!(reports[0].scale, 1.0);
+            assert!((reports[1].scale - c).abs() < 1e-12);
+            let mut task = [0.0; 6];
+            matrices[0].multiply(&limited, &mut task);
+            let met = task
+                .iter()
+                .zip(&desired[0])
+                .all(|(a, b)| (a - b).abs() < 1e-9);
+            assert!(
+                met || method != InverseMethod::EXACT,
+                "trial {trial}: level 1 disturbed"
+            );
+        }
     }
 
     /// The rows mapped side by side are the rows mapped one by one through `apply_null`, bit for

@@ -104,8 +104,8 @@ fn ten_thousand_steps_allocate_nothing() {
 }
 
 /// With hard bounds that bind (saturation in the null space on most steps, an acceleration
-/// bound, a third level, with and without a latency), both forms and both inverses: still zero
-/// allocations.
+/// bound, a third level, with and without a latency, with and without a rise limit on the
+/// levels' scales), both forms and both inverses: still zero allocations.
 #[test]
 fn bounded_steps_allocate_nothing() {
     use dualarm::controller::{JointBounds, Task};
@@ -130,9 +130,17 @@ fn bounded_steps_allocate_nothing() {
                     *pair::kinematics(&arms, &pair::EXPERIMENT_Q_A, &pair::EXPERIMENT_Q_B)
                         .world_from_b_tool(),
                 ))]];
-            // The paper form's runs with a latency (the box at the predicted positions).
+            // The paper form's runs with a latency (the box at the predicted positions), the damped
+            // runs with a rise limit on the levels' scales.
             let latency = if form == HierarchyForm::Paper { 2 } else { 0 };
-            let mut bounds = JointBounds::from_rig(&rig, 1e-3, 0.05).with_latency(latency);
+            let rise = if inverse == InverseMethod::DAMPED {
+                5.0
+            } else {
+                f64::INFINITY
+            };
+            let mut bounds = JointBounds::from_rig(&rig, 1e-3, 0.05)
+                .with_latency(latency)
+                .with_max_scale_rise(rise);
             for (i, b) in bounds.joints.iter_mut().enumerate() {
                 b.max_acceleration = 5.0;
                 if i % 3 == 0 {

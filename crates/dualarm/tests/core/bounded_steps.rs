@@ -570,6 +570,7 @@ fn a_previous_command_beyond_the_speed_bound_makes_the_box_infeasible() {
         period_s: 0.01, // a·Δt = 0.1
         joints: vec![bound; 2],
         latency_periods: 0,
+        max_scale_rise_per_s: f64::INFINITY,
     };
     let (mut lower, mut upper) = ([0.0; 2], [0.0; 2]);
     // Joint 0 at 5 rad/s, joint 1 within a·Δt of its speed bound.
@@ -786,4 +787,94 @@ fn under_acceleration_bounds_a_failed_step_brakes_within_them() {
         StepOutcome::NonFiniteInput
     );
     assert_eq!(out, [0.0; 6]);
+}
+
+/// With `max_scale_rise_per_s = r`, no level's scale rises by more than r·Δt from one step to the
+/// next, and every command stays in its box; a level that was scaled comes back to 1. Jaco + LWR
+/// 4+ with narrow position bounds on the master's joints and a master target that jumps every 300
+/// steps (near, or out of reach), both forms and both inverses. The same runs without the limit
+/// jump back in one step, which the limit turns into ramps of exactly r·Δt a step.
+#[test]
+fn with_a_rise_limit_a_scaled_level_comes_back_no_faster() {
+    let arms = pair::experiment();
+    let rig = Rig::from_pair(&arms);
+    let dt = 1e-3;
+    let rise = 5.0;
+    let centre = pair::stacked(&pair::EXPERIMENT_Q_A, &pair::EXPERIMENT_Q_B);
+    for form in [HierarchyForm::Paper, HierarchyForm::Exact] {
+        for inverse in [InverseMethod::DAMPED, InverseMethod::EXACT] {
+            let mut largest_rise = [0.0f64; 2];
+            for (run, limit) in [f64::INFINITY, rise].into_iter().enumerate() {
+                let mut config = pair::config(&arms, false);
+                config.hierarchy = form;
+                config.inverse = inverse;
+                let mut bounds = JointBounds::from_rig(&rig, dt, 1.0).with_max_scale_rise(limit);
+                for (i, b) in bounds.joints.iter_mut().enumerate().take(6) {
+                    b.lower = b.lower.max(centre[i] - 0.05);
+                    b.upper = b.upper.min(centre[i] + 0.05);
+                }
+                config.bounds = Some(bounds);
+                let mut c =
+                    pair::cooperative(&arms, &config, &pair::EXPERIMENT_Q_A, &pair::EXPERIMENT_Q_B);
+                let start = *pair::kinematics(&arms, &pair::EXPERIMENT_Q_A, &pair::EXPERIMENT_Q_B)
+                    .world_from_a_tool();
+                let mut rng = Rng::new(0x71_5e);
+                let mut q = centre.clone();
+                let mut out = [0.0; 13];
+                let mut previous = [1.0f64; 8];
+                let (mut ramped, mut scaled) = (0usize, 0usize);
+                for k in 0..3_000 {
+                    if k % 300 == 0 {
+                        // Near (reachable inside the bounds) or out of reach of them.
+                        let reach = if (k / 300) % 2 == 0 { 0.01 } else { 0.2 };
+                        let mut target = start;
+                        for axis in 0..3 {
+                            target.translation.vector[axis] += rng.range(-reach, reach);
+                        }
+                        if k >= 2_400 {
+                            target = start;
+                        }
+                        c.controller
+                            .set_pose_target(c.master, &target, &Twist::zeros())
+                            .unwrap();
+                    }
+                    let status = c.controller.step(&q, &mut out);
+                    assert_eq!(status.outcome, StepOutcome::Ok, "{form:?} {inverse:?} {k}");
+                    let (lo, hi) = c.controller.velocity_box().unwrap();
+                    for i in 0..13 {
+                        assert!(out[i] >= lo[i] && out[i] <= hi[i], "{form:?} step {k}");
+                        q[i] += out[i] * dt;
+                    }
+                    for (level, before) in status.levels().iter().zip(previous.iter_mut()) {
+                        let up = level.scale - *before;
+                        largest_rise[run] = largest_rise[run].max(up);
+                        if limit.is_finite() {
+                            assert!(
+                                up <= rise * dt + 1e-12,
+                                "{form:?} {inverse:?} step {k}: {before} → {}",
+                                level.scale
+                            );
+                            ramped += (up > 0.0 && (up - rise * dt).abs() < 1e-12) as usize;
+                        }
+                        scaled += (level.scale < 0.5) as usize;
+                        *before = level.scale;
+                    }
+                }
+                assert!(
+                    scaled > 100,
+                    "{form:?} {inverse:?}: scaled in {scaled} steps"
+                );
+                // Back at the start's pose at the end: every level back to full scale.
+                assert!(previous.iter().all(|s| *s == 1.0), "{previous:?}");
+                if limit.is_finite() {
+                    assert!(ramped > 100, "{form:?} {inverse:?}: ramped {ramped} steps");
+                }
+            }
+            assert!(
+                largest_rise[0] > 0.5,
+                "{form:?} {inverse:?}: without the limit the largest rise is {}",
+                largest_rise[0]
+            );
+        }
+    }
 }
