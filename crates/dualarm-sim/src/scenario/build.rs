@@ -678,6 +678,27 @@ impl Builder<'_> {
                         self.range(v, &ranges::MAX_ACCELERATION, &key("max_acceleration"))?;
                 }
             }
+            // The arm's acceleration bound, for its joints whose entry gives none.
+            if let Some(v) = file.max_joint_acceleration {
+                let key = format!("arms.{}.max_joint_acceleration", names[a]);
+                if hard == Some(false) {
+                    return Err(
+                        self.invalid(key, "has an effect only with controller.hard_bounds = true")
+                    );
+                }
+                let v = self.range(v, &ranges::MAX_ACCELERATION, &key)?;
+                let given = |j: usize| {
+                    file.joint_limits
+                        .iter()
+                        .any(|l| l.joint as usize == j + 1 && l.max_acceleration.is_some())
+                };
+                let first = rig.offset(a);
+                for j in 0..rig.arms()[a].model.dof() {
+                    if !given(j) {
+                        bounds.joints[first + j].max_acceleration = v;
+                    }
+                }
+            }
         }
         // Without the key: on where the models or the entries give a position bound.
         let hard = hard.unwrap_or_else(|| {

@@ -165,7 +165,7 @@ pub fn documented() -> Vec<(&'static str, String)> {
         ),
         ("arms.X.joint_limits[].max_velocity", MAX_SPEED.to_string()),
         (
-            "arms.X.joint_limits[].max_acceleration",
+            "arms.X.joint_limits[].max_acceleration, arms.X.max_joint_acceleration",
             MAX_ACCELERATION.to_string(),
         ),
         (

@@ -108,6 +108,9 @@ pub struct ArmFile {
     /// Joint limits with their repulsion (eq. 13-15).
     #[serde(default)]
     pub joint_limits: Vec<JointLimitFile>,
+    /// With hard bounds: the acceleration bound (rad/s² or m/s²) of this arm's joints whose
+    /// `joint_limits` entry gives none.
+    pub max_joint_acceleration: Option<f64>,
 }
 
 /// `[[arms.X.joint_limits]]`.

@@ -70,6 +70,43 @@ fn hard_bounds_default_to_on_where_a_position_bound_is_given_and_narrow_the_mode
     );
 }
 
+/// `arms.X.max_joint_acceleration` bounds every joint of that arm whose entry gives no
+/// `max_acceleration` (an entry's own wins), no joint of another arm; refused without hard bounds
+/// and out of range, by name and line.
+#[test]
+fn an_arms_acceleration_bound_fills_its_joints_without_one() {
+    let text = base()
+        .replacen("gain = 20.0", "gain = 20.0\nmax_acceleration = 4.0", 1)
+        .replacen(
+            "initial_joints = [0.3, 1.2, -0.6]",
+            "initial_joints = [0.3, 1.2, -0.6]\nmax_joint_acceleration = 7.5",
+            1,
+        );
+    let s = parse(&text);
+    let bounds = s.controller.bounds.as_ref().unwrap();
+    let accelerations: Vec<f64> = bounds.joints.iter().map(|j| j.max_acceleration).collect();
+    assert_eq!(&accelerations[..3], &[7.5, 4.0, 7.5]);
+    assert!(accelerations[3..].iter().all(|a| a.is_infinite()));
+    let key = "arms.a.max_joint_acceleration";
+    let off = with_controller(
+        &base().replacen(
+            "initial_joints = [0.3, 1.2, -0.6]",
+            "initial_joints = [0.3, 1.2, -0.6]\nmax_joint_acceleration = 7.5",
+            1,
+        ),
+        "hard_bounds = false",
+    );
+    assert_names(&off, key, &["hard_bounds = true", "(line "]);
+    for bad in ["0.0", "-2.0", "2e6"] {
+        let text = base().replacen(
+            "initial_joints = [0.3, 1.2, -0.6]",
+            &format!("initial_joints = [0.3, 1.2, -0.6]\nmax_joint_acceleration = {bad}"),
+            1,
+        );
+        assert_names(&text, key, &["(0, 1e6] rad/s² or m/s²"]);
+    }
+}
+
 #[test]
 fn speed_and_acceleration_bounds_without_hard_bounds_are_refused_by_name() {
     let text = with_controller(
