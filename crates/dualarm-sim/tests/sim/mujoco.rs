@@ -571,7 +571,7 @@ fn on_the_simulated_robots_the_bound_holds_with_their_latency_and_not_without() 
 }
 
 /// When q_A5 leaves its bound in `three_lwr_limit.toml`, A's pose level comes back from a scale of
-/// about 0.13; with the scenario's `max_scale_rise_per_s = 2` it does so over half a second, and
+/// about 0.13; with the scenario's `max_scale_rise_per_s = 2` it does so over 0.44 s, and
 /// the object is squeezed less than when it comes back within one period (measured: RMS internal
 /// force 4.3 N against 6.6 N, largest 74 N against 115 N, relative error 0.35 mm against 0.67 mm),
 /// the bound kept in both; the price is a longer way back to the path (19 mm against 17 mm).
@@ -620,9 +620,11 @@ fn a_level_that_comes_back_gradually_squeezes_the_object_less() {
             s.max_bound_violation_rad
         );
     }
-    // A's pose level was scaled down, and came back.
-    let level = |s: &dualarm_sim::sim::Summary| s.levels[1].min_scale;
-    assert!(level(&gradual) < 0.2, "{}", level(&gradual));
+    // The bound bit in both: A's pose level was scaled down to below 0.2 (the rise limit's own
+    // per-step property is checked in crates/dualarm/tests/core/bounded_steps.rs).
+    for s in [&fast, &gradual] {
+        assert!(s.levels[1].min_scale < 0.2, "{}", s.levels[1].min_scale);
+    }
 }
 
 #[test]

@@ -192,8 +192,9 @@ pub struct JointBounds {
     pub latency_periods: usize,
     /// r: how fast a level's scale may rise, per second (> 0; `f64::INFINITY`, the default: at
     /// once). Each period a level takes the largest scale that fits in the box and is at most
-    /// `s_prev + r·Δt`, `s_prev` its scale in the step before (0 after a failed step); a scale
-    /// may fall at once. A level that was scaled down (its joints held at their bounds) comes back
+    /// `s_prev + r·Δt`, `s_prev` its scale in the last good step (1 before the first; a failed
+    /// step, and [`crate::controller::Controller::set_previous_command`], leave it); a scale may
+    /// fall at once. A level that was scaled down (its joints held at their bounds) comes back
     /// to its full velocity over at least `(1 − s)/r` seconds instead of in one period, taking up
     /// the task error it gathered at the gain of its feedback in one step (module docs).
     pub max_scale_rise_per_s: f64,
@@ -454,7 +455,7 @@ pub(crate) struct BoundState {
     /// Per level: its scale in the last step (1 at the start), and the limit on its scale in
     /// this one ([`JointBounds::max_scale_rise_per_s`]).
     scales: Vec<f64>,
-    pub scale_limits: Vec<f64>,
+    scale_limits: Vec<f64>,
 }
 
 /// One joint's braking command after `previous` (see [`BoundState::brake`]).
@@ -486,9 +487,9 @@ impl BoundState {
         }
     }
 
-    /// This step's limit on each level's scale, `min(1, s_prev + r·Δt)`, into `scale_limits`
-    /// (all 1 without a rise limit).
-    pub fn limit_scales(&mut self) -> &[f64] {
+    /// This step's limit on each level's scale, `min(1, s_prev + r·Δt)` (all 1 without a rise
+    /// limit), for [`BoundState::scale_limits`].
+    pub fn limit_scales(&mut self) {
         let rise = self.bounds.max_scale_rise_per_s * self.bounds.period_s;
         for (limit, previous) in self.scale_limits.iter_mut().zip(&self.scales) {
             *limit = if rise.is_finite() {
@@ -497,11 +498,15 @@ impl BoundState {
                 1.0
             };
         }
+    }
+
+    /// The limits of the last [`BoundState::limit_scales`], one per level.
+    pub fn scale_limits(&self) -> &[f64] {
         &self.scale_limits
     }
 
-    /// Records each level's scale in the step just taken (0 for a failed step's levels): the
-    /// next step's limits start from them.
+    /// Records each level's scale in the step just taken (a good one: a failed step leaves the
+    /// last good scales): the next step's limits start from them.
     pub fn record_scales(&mut self, scales: impl Iterator<Item = f64>) {
         for (kept, scale) in self.scales.iter_mut().zip(scales) {
             *kept = scale;
@@ -788,12 +793,15 @@ mod tests {
             max_scale_rise_per_s: 5.0,
         };
         let mut state = BoundState::new(&bounds, 10.0, 3);
-        assert_eq!(state.limit_scales(), &[1.0, 1.0, 1.0]);
+        state.limit_scales();
+        assert_eq!(state.scale_limits(), &[1.0, 1.0, 1.0]);
         state.record_scales([0.25, 0.0, 0.98].into_iter());
-        assert_eq!(state.limit_scales(), &[0.25 + 0.05, 0.05, 1.0]);
+        state.limit_scales();
+        assert_eq!(state.scale_limits(), &[0.25 + 0.05, 0.05, 1.0]);
         let mut free = BoundState::new(&bounds.clone().with_max_scale_rise(f64::INFINITY), 10.0, 3);
         free.record_scales([0.25, 0.0, 0.98].into_iter());
-        assert_eq!(free.limit_scales(), &[1.0, 1.0, 1.0]);
+        free.limit_scales();
+        assert_eq!(free.scale_limits(), &[1.0, 1.0, 1.0]);
         for r in [0.0, -1.0, f64::NAN] {
             let e = bounds
                 .clone()

@@ -56,7 +56,9 @@ pub struct BoundsStatus {
     pub enabled: bool,
     /// Whether the command without bounds left the box, so that the levels were solved again by
     /// saturation in the null space (their scales and saturated joints are in
-    /// [`StepStatus::levels`]).
+    /// [`StepStatus::levels`]). SNS also runs, with `active` false, while a rise limit
+    /// ([`crate::controller::JointBounds::max_scale_rise_per_s`]) holds a level below 1: that
+    /// level's scale says so.
     pub active: bool,
     /// Whether every joint's box was non-empty. `false`: some joint could not keep its position
     /// bound within its speed and acceleration bounds (it got their nearest admissible velocity),
@@ -429,11 +431,16 @@ impl Controller {
                 bounds.brake(out);
             }
             bounds.record(out);
-            if !ok {
+            let count = status.level_count.min(MAX_LEVELS);
+            if ok {
+                // The rise limit of the next step starts from these scales; a failed step leaves
+                // the last good ones (its braking is the acceleration bound's business, and a
+                // single bad reading must not hold the relative task back).
+                bounds.record_scales(status.levels[..count].iter().map(|l| l.scale));
+            } else {
                 // The zero or braking command holds nothing of any level: say so rather than leave
                 // the defaults (scale 1: "the level fits") or a solve's report of a command not
                 // sent.
-                let count = status.level_count.min(MAX_LEVELS);
                 for level in &mut status.levels[..count] {
                     level.scale = 0.0;
                     level.saturated = 0;
@@ -442,8 +449,6 @@ impl Controller {
                 status.bounds.at_edge = 0;
                 status.bounds.min_scale = 0.0;
             }
-            let count = status.level_count.min(MAX_LEVELS);
-            bounds.record_scales(status.levels[..count].iter().map(|l| l.scale));
         }
         status
     }
@@ -620,7 +625,7 @@ impl Controller {
                 views,
                 bottom,
                 &velocity_box,
-                &bounds.scale_limits,
+                bounds.scale_limits(),
                 command,
             ) {
                 Ok(solve) => {

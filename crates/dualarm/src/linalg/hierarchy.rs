@@ -356,13 +356,15 @@ impl Hierarchy {
     }
 
     /// [`Hierarchy::solve_bounded`] with a limit on each level's scale: level i takes the largest
-    /// scale s ≤ `max_scales[i]` that fits in the box (a missing entry, or one of 1 or more: no
-    /// limit; one below 0 or NaN: 0). A level held below 1 this way is solved by saturation in
-    /// the null space even when the command without bounds fits (so are the levels below it), and
-    /// its report says its scale; the term below every level is not limited. Used to let a level
-    /// that was scaled come back at a bounded rate ([`crate::controller::JointBounds`]'s
-    /// `max_scale_rise_per_s`). [`BoundedSolve::active`] still says whether the command without
-    /// bounds left the box.
+    /// scale s ≤ `max_scales[i]` that fits in the box (an entry of 1 or more: no limit; one below
+    /// 0, or NaN: 0). `max_scales` holds one entry per level, or none (no limits: the same as
+    /// [`Hierarchy::solve_bounded`]); another length is a [`HierarchyError::Shape`]. When a level
+    /// is held below 1 the levels are solved again from the top as by SNS even if the command
+    /// without bounds fits, and each report says its scale; the term below every level is not
+    /// limited. A level that fits contributes its unbounded contribution times its limit (in the
+    /// paper form, eq. (16)'s). Used to let a level that was scaled come back at a bounded rate
+    /// ([`crate::controller::JointBounds`]'s `max_scale_rise_per_s`). [`BoundedSolve::active`]
+    /// still says whether the command without bounds left the box.
     pub fn solve_bounded_limited(
         &mut self,
         levels: &[Level<'_>],
@@ -371,7 +373,8 @@ impl Hierarchy {
         max_scales: &[f64],
         out: &mut [f64],
     ) -> Result<BoundedSolve, HierarchyError> {
-        if bounds.lower.len() != self.n || bounds.upper.len() != self.n {
+        let limits_fit = max_scales.is_empty() || max_scales.len() == levels.len();
+        if bounds.lower.len() != self.n || bounds.upper.len() != self.n || !limits_fit {
             out.fill(0.0);
             self.levels_used = 0;
             self.factored = 0;
@@ -445,9 +448,10 @@ impl Hierarchy {
         for (k, level) in levels.iter().enumerate() {
             let h = level.jacobian.height();
             let max_scale = level_limit(max_scales, k);
-            if form == HierarchyForm::Paper && k > 0 && max_scale >= 1.0 {
+            if form == HierarchyForm::Paper && k > 0 {
                 // A paper-form level that fits in the box contributes as eq. (16) does:
-                // P₁···P_{i−1}·(J_i⁺v_i + u_i).
+                // P₁···P_{i−1}·(J_i⁺v_i + u_i), times its limit (1 without one), so that a level
+                // coming back at a bounded rate meets eq. (16) when its limit reaches 1.
                 scratch.fill(0.0);
                 inverses[k].add_pinv(level.jacobian, level.desired, scratch);
                 if let Some(u) = level.joint_velocity {
@@ -465,10 +469,15 @@ impl Hierarchy {
                     false,
                 );
                 for (a, b) in scratch.iter_mut().zip(x.iter()) {
-                    *a += b;
+                    *a = if max_scale < 1.0 {
+                        b + max_scale * *a
+                    } else {
+                        *a + b
+                    };
                 }
                 if bounds.contains(scratch) {
                     x.copy_from_slice(scratch);
+                    reports[k].scale = max_scale;
                     continue;
                 }
             }
@@ -1051,8 +1060,10 @@ mod tests {
     /// A level's scale limit in closed form, inside a box that holds every command: the first
     /// level limited to c gives c times its command without bounds; the second level limited
     /// (the first not) keeps the first level met exactly and adds c times its own contribution
-    /// (exact form: `q̇₁ + c·(J₂Pᴬ₁)⁺(v₂ − J₂q̇₁)`); a limit of 1 or more changes nothing, one of 0
-    /// (or below, or NaN) takes the level out. Both forms for the first level, both inverses.
+    /// (exact form `q̇₁ + c·(J₂Pᴬ₁)⁺(v₂ − J₂q̇₁)`, paper form `q̇₁ + c·P₁J₂⁺v₂`), so that a limit
+    /// just below 1 gives the command of none (no jump when a level's limit reaches 1); a limit of
+    /// 1 or more changes nothing, one of 0 (or below, or NaN) takes the level out; limits of
+    /// another length than the levels' are refused. Both forms, both inverses.
     #[test]
     fn a_limited_scale_scales_the_level_in_closed_form() {
         let n = 13;
@@ -1110,10 +1121,8 @@ mod tests {
                 limited.iter().all(|v| *v == 0.0),
                 "trial {trial}: NaN limit"
             );
-            if form != HierarchyForm::Exact {
-                continue;
-            }
-            // The second level limited, exact form.
+            // The second level limited: `q̇₁ + c·(q̇ − q̇₁)`, the second level's unbounded
+            // contribution times c (exact form `(J₂Pᴬ₁)⁺(v₂ − J₂q̇₁)`, paper form `P₁J₂⁺v₂`).
             let mut first = vec![0.0; n];
             h.solve(&levels[..1], None, &mut first).unwrap();
             let mut both = vec![0.0; n];
@@ -1138,6 +1147,14 @@ mod tests {
             assert!(
                 met || method != InverseMethod::EXACT,
                 "trial {trial}: level 1 disturbed"
+            );
+            let mut nearly = vec![0.0; n];
+            h.solve_bounded_limited(&levels, None, &bounds, &[1.0, 1.0 - 1e-12], &mut nearly)
+                .unwrap();
+            assert!(close(&nearly, &both), "trial {trial}: a limit just below 1");
+            assert_eq!(
+                h.solve_bounded_limited(&levels, None, &bounds, &[0.5], &mut limited),
+                Err(HierarchyError::Shape { level: 2 })
             );
         }
     }

@@ -793,7 +793,11 @@ fn under_acceleration_bounds_a_failed_step_brakes_within_them() {
 /// next, and every command stays in its box; a level that was scaled comes back to 1. Jaco + LWR
 /// 4+ with narrow position bounds on the master's joints and a master target that jumps every 300
 /// steps (near, or out of reach), both forms and both inverses. The same runs without the limit
-/// jump back in one step, which the limit turns into ramps of exactly r·Δt a step.
+/// rise by more than 0.5 in a step (on a new target), which the limit turns into ramps of exactly
+/// r·Δt a step; in the exact form the command changes by less than 0.01 rad/s a step all along a
+/// ramp, the step where the level reaches 1 again included. (The paper form still jumps, by about
+/// 0.6 rad/s, where a returning level stops being solved through `(J_i·P₁···P_{i−1})⁺` and
+/// contributes eq. (16)'s term again, with or without the limit: docs/controller.md.)
 #[test]
 fn with_a_rise_limit_a_scaled_level_comes_back_no_faster() {
     let arms = pair::experiment();
@@ -823,6 +827,8 @@ fn with_a_rise_limit_a_scaled_level_comes_back_no_faster() {
                 let mut out = [0.0; 13];
                 let mut previous = [1.0f64; 8];
                 let (mut ramped, mut scaled) = (0usize, 0usize);
+                let mut last = [0.0; 13];
+                let (mut rejoin_change, mut ramp_change) = (0.0f64, 0.0f64);
                 for k in 0..3_000 {
                     if k % 300 == 0 {
                         // Near (reachable inside the bounds) or out of reach of them.
@@ -844,6 +850,20 @@ fn with_a_rise_limit_a_scaled_level_comes_back_no_faster() {
                     for i in 0..13 {
                         assert!(out[i] >= lo[i] && out[i] <= hi[i], "{form:?} step {k}");
                         q[i] += out[i] * dt;
+                    }
+                    let change = out
+                        .iter()
+                        .zip(&last)
+                        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+                    last = out;
+                    if k % 300 > 1 {
+                        for (level, before) in status.levels().iter().zip(&previous) {
+                            if level.scale == 1.0 && *before < 1.0 {
+                                rejoin_change = rejoin_change.max(change);
+                            } else if level.scale > *before {
+                                ramp_change = ramp_change.max(change);
+                            }
+                        }
                     }
                     for (level, before) in status.levels().iter().zip(previous.iter_mut()) {
                         let up = level.scale - *before;
@@ -868,6 +888,13 @@ fn with_a_rise_limit_a_scaled_level_comes_back_no_faster() {
                 assert!(previous.iter().all(|s| *s == 1.0), "{previous:?}");
                 if limit.is_finite() {
                     assert!(ramped > 100, "{form:?} {inverse:?}: ramped {ramped} steps");
+                    if form == HierarchyForm::Exact {
+                        // Measured 0.0019 rad/s on the rejoining steps, 0.0050 on the ramps.
+                        assert!(
+                            rejoin_change < 0.01 && ramp_change < 0.01,
+                            "{inverse:?}: {rejoin_change} rad/s rejoining, {ramp_change} ramping"
+                        );
+                    }
                 }
             }
             assert!(
