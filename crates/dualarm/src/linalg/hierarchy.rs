@@ -995,6 +995,19 @@ mod tests {
         }
     }
 
+    /// One level per matrix, with its desired velocity and no joint-space term.
+    fn levels_of<'a>(matrices: &'a [TaskMatrix], desired: &'a [Vec<f64>]) -> Vec<Level<'a>> {
+        matrices
+            .iter()
+            .zip(desired)
+            .map(|(m, d)| Level {
+                jacobian: m,
+                desired: d,
+                joint_velocity: None,
+            })
+            .collect()
+    }
+
     /// Exact form: the bounded solve's bottom level starts from `Pᴬ_k·u_∞` as the unbounded solve
     /// left it, and gives the command, bit for bit, of mapping `u_∞` again (random problems whose
     /// bounds bind, both inverses, with a dense level).
@@ -1018,15 +1031,7 @@ mod tests {
                 .iter()
                 .map(|m| (0..m.height()).map(|_| rng.range(-1.0, 1.0)).collect())
                 .collect();
-            let levels: Vec<Level<'_>> = matrices
-                .iter()
-                .zip(&desired)
-                .map(|(m, d)| Level {
-                    jacobian: m,
-                    desired: d,
-                    joint_velocity: None,
-                })
-                .collect();
+            let levels = levels_of(&matrices, &desired);
             let bottom: Vec<f64> = (0..n).map(|_| rng.range(-2.0, 2.0)).collect();
             let lower: Vec<f64> = (0..n).map(|_| rng.range(-1.0, -0.05)).collect();
             let upper: Vec<f64> = (0..n).map(|_| rng.range(0.05, 1.0)).collect();
@@ -1084,15 +1089,7 @@ mod tests {
             let desired: Vec<Vec<f64>> = (0..2)
                 .map(|_| (0..6).map(|_| rng.range(-1.0, 1.0)).collect())
                 .collect();
-            let levels: Vec<Level<'_>> = matrices
-                .iter()
-                .zip(&desired)
-                .map(|(m, d)| Level {
-                    jacobian: m,
-                    desired: d,
-                    joint_velocity: None,
-                })
-                .collect();
+            let levels = levels_of(&matrices, &desired);
             let shapes: Vec<LevelShape> = matrices.iter().map(|m| m.shape()).collect();
             let mut h = Hierarchy::new(n, &shapes, form, method);
             let c = rng.range(0.05, 0.95);
