@@ -905,3 +905,38 @@ fn with_a_rise_limit_a_scaled_level_comes_back_no_faster() {
         }
     }
 }
+
+/// Under a rise limit a failed step (here a non-finite joint reading) leaves the levels' last good
+/// scales: the next good step has every level at full scale again, not held to `r·Δt` as if the
+/// levels started again from 0 (one bad reading must not hold the relative task back).
+#[test]
+fn with_a_rise_limit_a_failed_step_does_not_restart_the_levels() {
+    let arms = pair::experiment();
+    let rig = Rig::from_pair(&arms);
+    for form in [HierarchyForm::Paper, HierarchyForm::Exact] {
+        let mut config = pair::config(&arms, false);
+        config.hierarchy = form;
+        config.bounds = Some(JointBounds::from_rig(&rig, 1e-3, 1.0).with_max_scale_rise(5.0));
+        let mut c = pair::cooperative(&arms, &config, &pair::EXPERIMENT_Q_A, &pair::EXPERIMENT_Q_B);
+        let q = pair::stacked(&pair::EXPERIMENT_Q_A, &pair::EXPERIMENT_Q_B);
+        let mut out = [0.0; 13];
+        let full = |status: &dualarm::controller::StepStatus| {
+            status.levels().iter().all(|l| l.scale == 1.0)
+        };
+        let status = c.controller.step(&q, &mut out);
+        assert!(
+            status.outcome == StepOutcome::Ok && full(&status),
+            "{status:?}"
+        );
+        let mut bad = q.clone();
+        bad[3] = f64::NAN;
+        let failed = c.controller.step(&bad, &mut out);
+        assert_ne!(failed.outcome, StepOutcome::Ok);
+        assert!(failed.levels().iter().all(|l| l.scale == 0.0));
+        let status = c.controller.step(&q, &mut out);
+        assert!(
+            status.outcome == StepOutcome::Ok && full(&status),
+            "{form:?}: {status:?}"
+        );
+    }
+}
