@@ -2,9 +2,10 @@
 //! (planar 3R + 3R and Jaco + LWR 4+), each with a random base of B in reach, a random start, a random
 //! line for the master's tool, one or two position bounds placed across the motion the stack makes
 //! without them, repulsion gains h of 5-40, priorities automatic or explicit, both activations,
-//! both forms and both inverses, some with an acceleration bound. Each run integrates the command
-//! exactly (`q ← q + q̇·Δt`) and checks every step: no position outside its bounds, no speed above
-//! its bound, no change of command above `a·Δt`. The same runs with the soft repulsion alone cross
+//! both forms and both inverses, some with an acceleration bound, a third with a rise limit on the
+//! levels' scales (`max_scale_rise_per_s`). Each run integrates the command exactly
+//! (`q ← q + q̇·Δt`) and checks every step: no position outside its bounds, no speed above its
+//! bound, no change of command above `a·Δt`. The same runs with the soft repulsion alone cross
 //! the bounds in a good share of them (the runs test something).
 
 use crate::pair;
@@ -214,7 +215,10 @@ fn randomized_runs_never_cross_a_hard_bound() {
             continue;
         }
         let start = &free[0];
-        let mut bounds = JointBounds::from_rig(&rig, DT, SPEED);
+        // A third of the runs with a rise limit on the levels' scales (from the run's index, so
+        // that the draws stay those of the runs without).
+        let rise = if runs % 3 == 1 { 5.0 } else { f64::INFINITY };
+        let mut bounds = JointBounds::from_rig(&rig, DT, SPEED).with_max_scale_rise(rise);
         for b in &mut bounds.joints {
             b.lower = b.lower.min(-1e3);
             b.upper = b.upper.max(1e3);
