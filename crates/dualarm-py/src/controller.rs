@@ -673,8 +673,9 @@ impl JointBound {
 ///         the command starts to act, predicted from the commands sent before it (a robot with a
 ///         delay would otherwise overshoot a bound and oscillate about it).
 ///     max_scale_rise_per_s: how fast a level's scale may rise, per second (> 0; None, the
-///         default, or `inf`: at once): a level that was scaled down comes back to its full velocity over
-///         at least `(1 - s) / max_scale_rise_per_s` seconds instead of in one period.
+///         default, or `inf`: at once): a level that was scaled down comes back to its full
+///         velocity over at least `(1 - s) / max_scale_rise_per_s` seconds instead of in one
+///         period.
 ///
 /// Raises:
 ///     dualarm.ConfigError: a period, speed bound or entry out of range (the message names the

@@ -196,7 +196,8 @@ pub struct JointBounds {
     /// step, and [`crate::controller::Controller::set_previous_command`], leave it); a scale may
     /// fall at once. A level that was scaled down (its joints held at their bounds) comes back
     /// to its full velocity over at least `(1 − s)/r` seconds instead of in one period, taking up
-    /// the task error it gathered at the gain of its feedback in one step (module docs).
+    /// the task error it gathered at the gain of its feedback in one step (docs/controller.md,
+    /// "Coming back from a scaling").
     pub max_scale_rise_per_s: f64,
 }
 

@@ -85,7 +85,8 @@ pub struct LevelReport {
     /// singular, or the command was scaled down.
     pub met: bool,
     /// [`Hierarchy::solve_bounded`]: the factor s ∈ [0, 1] by which the level's contribution was
-    /// scaled to stay inside the box (1: the level fits; always 1 for [`Hierarchy::solve`]).
+    /// scaled to stay inside the box, or held at its limit ([`Hierarchy::solve_bounded_limited`])
+    /// (1: the level fits; always 1 for [`Hierarchy::solve`]).
     pub scale: f64,
     /// [`Hierarchy::solve_bounded`]: how many joints the level holds at an edge of the box.
     pub saturated: u16,
