@@ -703,11 +703,22 @@ impl Hierarchy {
                             target[(r, c)] = if selected { source[(r, c)] } else { 0.0 };
                         }
                     }
-                    for (inverse, matrix) in inverses_above.iter().zip(projected_above.iter()) {
+                    // The first projection reads the rows only where the level's Jacobian is
+                    // non-zero (one arm's task over the whole rig); after it they are full.
+                    let (first, end) = column_span(level.jacobian);
+                    for (i, (inverse, matrix)) in inverses_above
+                        .iter()
+                        .zip(projected_above.iter())
+                        .enumerate()
+                    {
                         if let (TaskInverse::Six(inverse), TaskMatrix::Six { matrix, .. }) =
                             (inverse, matrix)
                         {
-                            inverse.project_rows(matrix, target, *rows);
+                            if i == 0 {
+                                inverse.project_rows_from(matrix, target, *rows, first..end);
+                            } else {
+                                inverse.project_rows(matrix, target, *rows);
+                            }
                         }
                     }
                 }

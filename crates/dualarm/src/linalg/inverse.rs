@@ -786,21 +786,41 @@ impl RowInverse {
         if !self.valid || m.ncols() != j.ncols() {
             return;
         }
-        self.project_rows_over(j, m, rows, 0..j.ncols());
+        self.project_rows_over(j, m, rows, 0..j.ncols(), 0..j.ncols());
     }
 
-    /// The body of [`RowInverse::project_rows`] over the columns `columns` only (a valid factor,
-    /// `m` as wide as `j`, `columns` inside both).
+    /// [`RowInverse::project_rows`] when every selected row of `m` is zero outside the columns
+    /// `nonzero` (one arm's task in a level over a whole rig, before any projection): the products
+    /// `J·mᵣᵀ` skip those columns, the update runs over all of them. The same values as
+    /// [`RowInverse::project_rows`] for every finite `m` (a zero entry may change its sign).
+    pub(crate) fn project_rows_from(
+        &self,
+        j: &Matrix6xX<f64>,
+        m: &mut Matrix6xX<f64>,
+        rows: Components,
+        nonzero: std::ops::Range<usize>,
+    ) {
+        if !self.valid || m.ncols() != j.ncols() || nonzero.end > j.ncols() {
+            self.project_rows(j, m, rows);
+            return;
+        }
+        self.project_rows_over(j, m, rows, nonzero, 0..j.ncols());
+    }
+
+    /// The body of [`RowInverse::project_rows`]: the products `J·mᵣᵀ` over the columns `read`,
+    /// the update of `m` over the columns `write` (a valid factor, `m` as wide as `j`, both
+    /// ranges inside both).
     #[inline]
     fn project_rows_over(
         &self,
         j: &Matrix6xX<f64>,
         m: &mut Matrix6xX<f64>,
         rows: Components,
-        columns: std::ops::Range<usize>,
+        read: std::ops::Range<usize>,
+        write: std::ops::Range<usize>,
     ) {
         let mut y = [Vector6::<f64>::zeros(); 6];
-        for c in columns.clone() {
+        for c in read {
             let column = j.column(c);
             for (r, y) in y.iter_mut().enumerate() {
                 if rows.contains_row(r) {
@@ -816,7 +836,7 @@ impl RowInverse {
             }
         }
         self.solve_gram_rows(&mut y, rows);
-        for c in columns {
+        for c in write {
             let column = j.column(c);
             for (r, y) in y.iter().enumerate() {
                 if rows.contains_row(r) {
@@ -856,7 +876,7 @@ impl RowInverse {
             self.project_rows(j, m, rows);
             return;
         }
-        self.project_rows_over(j, m, rows, columns);
+        self.project_rows_over(j, m, rows, columns.clone(), columns);
     }
 
     /// [`RowInverse::solve_gram`] of the vectors `ys[r]`, r in `which`, each with its arithmetic,
@@ -1241,6 +1261,33 @@ mod tests {
         inv.project(&j, &mut x);
         let jx = multiply(&j, Components::ALL, &x);
         assert!(jx.norm() < 1e-9, "{jx}");
+    }
+
+    /// Rows zero outside some columns (one arm's task over a rig) mapped reading those columns
+    /// only give the values of mapping them whole (a zero's sign aside), both inverses, all rows
+    /// or some; and the rows are changed (the map is not skipped).
+    #[test]
+    fn rows_read_over_their_nonzero_columns_map_as_whole_rows() {
+        for (method, rows) in [
+            (InverseMethod::EXACT, Components::ALL),
+            (InverseMethod::DAMPED, Components::ALL),
+            (InverseMethod::DAMPED, Components::POSITION),
+        ] {
+            let j = sample(13, 31);
+            let mut inv = RowInverse::new(method);
+            inv.factor(&j, Components::ALL);
+            let mut m = sample(13, 32);
+            for c in (0..13).filter(|c| !(3..9).contains(c)) {
+                for r in 0..6 {
+                    m[(r, c)] = 0.0;
+                }
+            }
+            let (mut whole, mut read) = (m.clone(), m.clone());
+            inv.project_rows(&j, &mut whole, rows);
+            inv.project_rows_from(&j, &mut read, rows, 3..9);
+            assert_eq!(whole, read, "{method:?} {rows:?}");
+            assert!(whole != m);
+        }
     }
 
     #[test]
