@@ -150,6 +150,14 @@ pub struct Summary {
     pub max_damping: f64,
     /// Whether the controller kept hard joint bounds (`controller.hard_bounds`).
     pub hard_bounds: bool,
+    /// With hard bounds: the periods of latency they were kept for (`controller.latency_periods`);
+    /// absent without hard bounds.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub latency_periods: Option<usize>,
+    /// With hard bounds and a rise limit: how fast a level's scale could rise, per second
+    /// (`controller.max_scale_rise_per_s`); absent otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_scale_rise_per_s: Option<f64>,
     /// The largest distance of a joint beyond its limits over the run (rad, m for a prismatic
     /// joint; 0 when every limit was kept): `max(0, −min_margin)` over the `joint_limits` entries
     /// and, with hard bounds, over every position bound of `bounded_joints`.
@@ -746,6 +754,12 @@ impl Accumulator {
             },
             max_damping: self.max_damping,
             hard_bounds: c.bounds.is_some(),
+            latency_periods: c.bounds.as_ref().map(|b| b.latency_periods),
+            max_scale_rise_per_s: c
+                .bounds
+                .as_ref()
+                .map(|b| b.max_scale_rise_per_s)
+                .filter(|r| r.is_finite()),
             max_bound_violation_rad: self
                 .joints
                 .iter()
@@ -903,6 +917,8 @@ mod tests {
             min_relative_singular_value: 13.5,
             max_damping: 14.5,
             hard_bounds: true,
+            latency_periods: Some(2),
+            max_scale_rise_per_s: Some(40.5),
             max_bound_violation_rad: 30.5,
             time_saturated_s: 31.5,
             joint_limits: vec![limit("a", 2, 15.5), limit("b", 1, 16.5)],

@@ -212,6 +212,19 @@ fn the_summary_says_how_far_a_bound_was_crossed_and_how_long_the_bounds_acted() 
         assert!(json.get(key).is_some(), "{key}");
     }
     assert!(json["levels"][0].get("min_scale").is_some());
+    // The bounds' settings: the latency (0 by default) with hard bounds, the rise limit only when
+    // set; neither without hard bounds.
+    assert_eq!(json["latency_periods"], 0);
+    assert!(json.get("max_scale_rise_per_s").is_none());
+    let soft_json = serde_json::to_value(&soft).unwrap();
+    assert!(soft_json.get("latency_periods").is_none());
+    assert!(soft_json.get("max_scale_rise_per_s").is_none());
+    let set = with_controller(&text, "latency_periods = 1\nmax_scale_rise_per_s = 3.0");
+    let settings = run_summary(&parse(&set)).unwrap();
+    assert_eq!(
+        (settings.latency_periods, settings.max_scale_rise_per_s),
+        (Some(1), Some(3.0))
+    );
     // The per-level scale as a claim's metric.
     let metric = dualarm_sim::scenario::Metric::parse("level_2_min_scale").unwrap();
     assert_eq!(metric.to_string(), "level_2_min_scale");
