@@ -1565,10 +1565,10 @@ impl Controller {
             .map(|(lower, upper)| (arrays::new_vector(py, lower), arrays::new_vector(py, upper)))
     }
 
-    /// The hard bounds as the controller keeps them, or None: a dict with `period_s` (s) and, each
-    /// (dof,) stacked, `lower` and `upper` (rad or m; ±inf for none), `max_velocity` (rad/s or
-    /// m/s; before the cap of `max_joint_speed`) and `max_acceleration` (rad/s² or m/s²; inf for
-    /// none).
+    /// The hard bounds as the controller keeps them, or None: a dict with `period_s` (s),
+    /// `latency_periods`, `max_scale_rise_per_s` (1/s; inf for none) and, each (dof,) stacked,
+    /// `lower` and `upper` (rad or m; ±inf for none), `max_velocity` (rad/s or m/s; before the cap
+    /// of `max_joint_speed`) and `max_acceleration` (rad/s² or m/s²; inf for none).
     #[getter]
     fn hard_bounds<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
         let Some(bounds) = &self.controller.config().bounds else {
@@ -1576,6 +1576,8 @@ impl Controller {
         };
         let d = PyDict::new(py);
         d.set_item("period_s", bounds.period_s)?;
+        d.set_item("latency_periods", bounds.latency_periods)?;
+        d.set_item("max_scale_rise_per_s", bounds.max_scale_rise_per_s)?;
         let column =
             |f: fn(&LibJointBound) -> f64| -> Vec<f64> { bounds.joints.iter().map(f).collect() };
         d.set_item("lower", arrays::new_vector(py, &column(|b| b.lower)))?;

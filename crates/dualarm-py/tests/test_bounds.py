@@ -417,6 +417,8 @@ def test_a_scaled_level_comes_back_no_faster_than_its_rise_limit():
         # Both of arm a's first joints at once: past the bound of q_a1 (scaled), then back inside.
         far = dualarm.Task.posture("far", [0, 1], target=[0.6, 1.6], gain=10.0)
         controller = dualarm.Controller(rig, [far], bounds=bounds)
+        kept = controller.hard_bounds
+        assert kept["max_scale_rise_per_s"] == limit and kept["latency_periods"] == 0
         q = q0.copy()
         previous, worst, scaled = 1.0, 0.0, False
         for k in range(200):

@@ -426,7 +426,8 @@ class Controller:
         (rad/s or m/s), or None without hard bounds."""
     @property
     def hard_bounds(self) -> Optional[Dict[str, Any]]:
-        """The hard bounds kept, or None: ``period_s`` and (dof,) arrays ``lower``, ``upper``,
+        """The hard bounds kept, or None: ``period_s``, ``latency_periods``,
+        ``max_scale_rise_per_s`` (inf for none) and (dof,) arrays ``lower``, ``upper``,
         ``max_velocity``, ``max_acceleration``."""
     @property
     def dof(self) -> int:
