@@ -681,11 +681,6 @@ impl Builder<'_> {
             // The arm's acceleration bound, for its joints whose entry gives none.
             if let Some(v) = file.max_joint_acceleration {
                 let key = format!("arms.{}.max_joint_acceleration", names[a]);
-                if hard == Some(false) {
-                    return Err(
-                        self.invalid(key, "has an effect only with controller.hard_bounds = true")
-                    );
-                }
                 let v = self.range(v, &ranges::MAX_ACCELERATION, &key)?;
                 let given = |j: usize| {
                     file.joint_limits
@@ -707,6 +702,17 @@ impl Builder<'_> {
                 .iter()
                 .any(|j| j.lower.is_finite() || j.upper.is_finite())
         });
+        // An arm's acceleration bound without hard bounds (said off, or off for want of a
+        // position bound) would be ignored: refused.
+        if !hard {
+            if let Some(a) = files
+                .iter()
+                .position(|f| f.max_joint_acceleration.is_some())
+            {
+                let key = format!("arms.{}.max_joint_acceleration", names[a]);
+                return Err(self.invalid(key, ONLY_WITH_HARD_BOUNDS));
+            }
+        }
         Ok(hard.then_some(bounds))
     }
 

@@ -97,6 +97,26 @@ fn an_arms_acceleration_bound_fills_its_joints_without_one() {
         "hard_bounds = false",
     );
     assert_names(&off, key, &["hard_bounds = true", "(line "]);
+    // Off for want of any position bound (planar arms without entries): refused too, not ignored.
+    let start = base().find("[[arms.a.joint_limits]]").unwrap();
+    let end = base().find("[relative]").unwrap();
+    let unbounded = format!(
+        "{}[arms.b]\nmodel = \"{}\"\nbase = {{ xyz = [3.0, 0.0, 0.0], rpy = [0.0, 0.0, 3.141592653589793] }}\ninitial_joints = [0.4, -1.0, 0.3]\nmax_joint_acceleration = 7.5\n{}",
+        &base()[..start],
+        root().join("models/planar3r.toml").display(),
+        &base()[end..]
+    );
+    assert!(
+        parse(&unbounded.replace("max_joint_acceleration = 7.5\n", ""))
+            .controller
+            .bounds
+            .is_none()
+    );
+    assert_names(
+        &unbounded,
+        "arms.b.max_joint_acceleration",
+        &["only with hard bounds"],
+    );
     for bad in ["0.0", "-2.0", "2e6"] {
         let text = base().replacen(
             "initial_joints = [0.3, 1.2, -0.6]",

@@ -282,12 +282,27 @@ impl BoundedSolver {
         for i in 0..n {
             self.scratch[i] = self.x0[i] + self.g[i] + self.w1[i];
         }
-        if max_scale >= 1.0 && bounds.contains(&self.scratch) {
-            x.copy_from_slice(&self.scratch);
-            return LevelOutcome {
-                scale: 1.0,
-                saturated: 0,
-            };
+        if bounds.contains(&self.scratch) {
+            if max_scale >= 1.0 {
+                x.copy_from_slice(&self.scratch);
+                return LevelOutcome {
+                    scale: 1.0,
+                    saturated: 0,
+                };
+            }
+            if !self.centred {
+                // Below the first level `x(s) = x₀ + s·(g + Q·w)` with both ends in the (convex)
+                // box: the limited level is that point, no homotopy needed.
+                let s = max_scale.max(0.0);
+                for i in 0..n {
+                    x[i] = self.x0[i] + s * (self.g[i] + self.w1[i]);
+                }
+                bounds.clamp(x);
+                return LevelOutcome {
+                    scale: s,
+                    saturated: 0,
+                };
+            }
         }
         // The homotopy from s = 0.
         self.load_task(rows, premultiplied, target, block, identity, &mut q);
