@@ -7,6 +7,7 @@ mod determinism;
 mod fuzz;
 mod golden;
 mod hard_bounds;
+mod lower_levels;
 #[cfg(feature = "mujoco")]
 mod mujoco;
 mod output_dir;

@@ -26,6 +26,12 @@
 //! met in the damped least-squares sense near singularities. Projectors are never formed: each is
 //! applied to vectors through its level's Gram matrix.
 //!
+//! With a damped level above level i (exact form), `Pᴬ_{i−1} = P̂_{i−1}···P̂₁` with
+//! `P̂_j = I − Ĵ_j⁺Ĵ_j` is no projector (it leaves a damped level's directions partly to the levels
+//! below); level i then uses `Ĵ_i = J_i·Pᴬ_{i−1}` and contributes `Pᴬ_{i−1}·Ĵ_i⁺·(v_i − J_i·q̇_{i−1})`,
+//! whose effect on its own task is `Ĵ_i·Ĵ_i⁺` of its correction (without the map it could cancel
+//! many times the motion of the damped level above: docs/controller.md, "The stack of tasks").
+//!
 //! [`Hierarchy::solve`] computes q̇ and each level's inverse; [`Hierarchy::evaluate`] measures
 //! each level's residual on the command finally sent (after any scaling), so that a report never
 //! says a level is met when the command does not meet it.
@@ -687,6 +693,12 @@ impl Hierarchy {
                 .iter()
                 .zip(projected_above.iter())
                 .all(|p| matches!(p, (TaskInverse::Six(_), TaskMatrix::Six { .. })));
+            // A damped level above makes `Pᴬ_{i−1} = P̂_{i−1}···P̂₁` a product of maps that are
+            // not projectors (`P̂_j = I − Ĵ_j⁺Ĵ_j` with a damped `Ĵ_j⁺`), neither symmetric nor
+            // idempotent: the rows are then those of `J_i·Pᴬ_{i−1}` (the levels above applied
+            // last to first) and the level's contribution is mapped by `Pᴬ_{i−1}`, so that what
+            // it does to its own task is `Ĵ_i·Ĵ_i⁺` of its correction (see below).
+            let damped_above = !orthogonal(HierarchyForm::Exact, &self.reports[..i]);
             match (level.jacobian, &mut *projected) {
                 (
                     TaskMatrix::Six {
@@ -706,15 +718,12 @@ impl Hierarchy {
                     // The first projection reads the rows only where the level's Jacobian is
                     // non-zero (one arm's task over the whole rig); after it they are full.
                     let (first, end) = column_span(level.jacobian);
-                    for (i, (inverse, matrix)) in inverses_above
-                        .iter()
-                        .zip(projected_above.iter())
-                        .enumerate()
-                    {
+                    for step in 0..i {
+                        let j = if damped_above { i - 1 - step } else { step };
                         if let (TaskInverse::Six(inverse), TaskMatrix::Six { matrix, .. }) =
-                            (inverse, matrix)
+                            (&inverses_above[j], &projected_above[j])
                         {
-                            if i == 0 {
+                            if step == 0 {
                                 inverse.project_rows_from(matrix, target, *rows, first..end);
                             } else {
                                 inverse.project_rows(matrix, target, *rows);
@@ -733,7 +742,15 @@ impl Hierarchy {
                         for c in 0..n {
                             self.row_buffer[c] = level.jacobian.get(r, c);
                         }
-                        project_through(inverses_above, projected_above, &mut self.row_buffer);
+                        if damped_above {
+                            project_through_transposed(
+                                inverses_above,
+                                projected_above,
+                                &mut self.row_buffer,
+                            );
+                        } else {
+                            project_through(inverses_above, projected_above, &mut self.row_buffer);
+                        }
                         for c in 0..n {
                             projected.set(r, c, self.row_buffer[c]);
                         }
@@ -747,7 +764,20 @@ impl Hierarchy {
             for r in 0..h {
                 self.correction[r] = level.desired[r] - self.task[r];
             }
-            inverse.add_pinv(projected, &self.correction[..h], out);
+            if damped_above {
+                // Pᴬ_{i−1}·Ĵ_i⁺·(v_i − J_i·q̇_{i−1}): without the map, J_i·Ĵ_i⁺ is not Ĵ_i·Ĵ_i⁺,
+                // and the level would cancel the motion of a damped level above by up to
+                // 1/ρ times it (ρ = λ²/(σ² + λ²), that level's share left to the levels below):
+                // the two fight, and the rig runs away along the self-motion they share.
+                self.row_buffer.fill(0.0);
+                inverse.add_pinv(projected, &self.correction[..h], &mut self.row_buffer);
+                project_through(inverses_above, projected_above, &mut self.row_buffer);
+                for (o, v) in out.iter_mut().zip(&self.row_buffer) {
+                    *o += v;
+                }
+            } else {
+                inverse.add_pinv(projected, &self.correction[..h], out);
+            }
             if let Some(u) = level.joint_velocity {
                 self.scratch.copy_from_slice(u);
                 project_through(inverses_above, projected_above, &mut self.scratch);
@@ -981,6 +1011,18 @@ fn copy_matrix(source: &TaskMatrix, target: &mut TaskMatrix) {
                 }
             }
         }
+    }
+}
+
+/// `x ← (Pᴬ_k)ᵀ·x`: [`project_through`]'s maps applied last to first (the same as it when no level
+/// is damped, where each map is a symmetric projector and they commute).
+fn project_through_transposed(
+    inverses: &mut [TaskInverse],
+    projected: &[TaskMatrix],
+    x: &mut [f64],
+) {
+    for (inverse, j) in inverses.iter_mut().zip(projected).rev() {
+        inverse.project(j, x);
     }
 }
 
