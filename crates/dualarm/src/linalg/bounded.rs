@@ -102,6 +102,10 @@ pub(crate) enum JointVelocity<'a> {
 /// on the rows already in the KKT system.
 const DEPENDENT: f64 = 1e-10;
 
+/// A saturated joint's row `Qᵀe_j` of squared norm at most this (`|e_j|² = 1`) leaves the joint no
+/// motion in the level's null space: it is not saturated, only kept out of the events.
+const FROZEN: f64 = 1e-18;
+
 /// Buffers of the bounded level solver, sized once for `n` joints and levels of at most
 /// `max_rows` task rows. Never allocates after construction.
 #[derive(Clone, Debug)]
@@ -154,6 +158,21 @@ pub(crate) struct BoundedSolver {
     conditioning: f64,
     /// Whether Q is an orthogonal projector (its range holds every row: `Q·w = w`).
     projector: bool,
+    /// Whether the task block's factor is the level's own inverse's (lent) with every selected row
+    /// kept, so that the unbounded `w` of [`BoundedSolver::solve_level`] solves the same system.
+    lent: bool,
+}
+
+/// How far `x` lies outside the box (0 inside).
+fn outside_by(bounds: &VelocityBox<'_>, x: &[f64]) -> f64 {
+    x.iter()
+        .zip(bounds.lower.iter().zip(bounds.upper))
+        .fold(0.0f64, |m, (v, (lo, hi))| m.max(lo - v).max(v - hi))
+}
+
+/// The largest magnitude of `x` (0 for an empty slice).
+fn max_abs(x: &[f64]) -> f64 {
+    x.iter().fold(0.0f64, |m, v| m.max(v.abs()))
 }
 
 /// Row r of a task matrix into `out` (n entries), read from its column-major storage.
@@ -210,6 +229,7 @@ impl BoundedSolver {
             qq: vec![0.0; n * n],
             conditioning: 1.0,
             projector: false,
+            lent: false,
         }
     }
 
@@ -304,34 +324,103 @@ impl BoundedSolver {
                 };
             }
         }
-        // The homotopy from s = 0.
-        self.load_task(rows, premultiplied, target, block, identity, &mut q);
+        // The homotopy from s = 0. With Q an orthogonal projector the solver takes `Q·w = w`
+        // (its rows lie in Q's range); that holds only as far as the computed Q is idempotent,
+        // which a nearly singular level above spoils (the error is about ε·κ², times the
+        // multipliers). A large multiplier (a saturated joint with almost no freedom left) then
+        // shows as a step out of the box that clamping would take from the levels above: in that
+        // case the level is solved once more with Q applied to every row, where the saturated
+        // joints' rows and the command agree whatever Q's rounding.
+        let mut mapped = false;
+        loop {
+            let (s, broken) = self.homotopy(
+                rows,
+                premultiplied,
+                target,
+                block,
+                bounds,
+                identity,
+                max_scale,
+                mapped,
+                &mut q,
+            );
+            if broken {
+                x.copy_from_slice(&self.held);
+            } else if s > 0.0 {
+                for i in 0..n {
+                    x[i] = self.a[i] + s * self.b[i];
+                }
+            } else {
+                // s = 0: the level adds nothing (x₀ is the solution there, in either objective).
+                x.copy_from_slice(&self.x0);
+            }
+            let outside = outside_by(bounds, x) > 1e-9 * (1.0 + max_abs(x));
+            if outside && self.projector && !mapped {
+                self.projector = false;
+                mapped = true;
+                continue;
+            }
+            // The clamp is a rounding-level correction; where it is more (KKT systems too
+            // ill-conditioned to trust), the hierarchy's check of the levels above catches it.
+            bounds.clamp(x);
+            return LevelOutcome {
+                scale: s,
+                saturated: self.active.len(),
+            };
+        }
+    }
+
+    /// The homotopy of [`BoundedSolver::solve_level`] from s = 0 to its end: the scale reached
+    /// and whether the path broke (then `held` is the point before the event). `mapped`: a
+    /// second run with Q applied to every row (the unbounded `w` of the first is not reused).
+    #[allow(clippy::too_many_arguments)]
+    fn homotopy<F: FnMut(&mut [f64], bool)>(
+        &mut self,
+        rows: Option<(&TaskMatrix, &TaskInverse)>,
+        premultiplied: Option<&TaskMatrix>,
+        target: &[f64],
+        block: TaskBlock,
+        bounds: &VelocityBox<'_>,
+        identity: bool,
+        max_scale: f64,
+        mapped: bool,
+        q: &mut F,
+    ) -> (f64, bool) {
+        let n = self.n;
+        self.load_task(rows, premultiplied, target, block, identity, q);
         self.active.clear();
         self.upper_side.clear();
         self.is_active.fill(false);
         if self.centred {
             self.hold_start();
         }
-        self.recompute(bounds, identity);
+        if !mapped && self.active.is_empty() && (self.kept == 0 || self.lent) && self.starts_at_x0()
+        {
+            // No joint held at the start: the path is `x₀ + s·(g + Q·w)` with the level's
+            // unbounded `w` computed above (the KKT system's own solution for this empty set,
+            // from the same factor), so it is not solved again.
+            for i in 0..n {
+                self.a[i] = self.x0[i];
+                self.b[i] = self.g[i] + self.w1[i];
+            }
+        } else {
+            self.recompute(bounds, identity);
+        }
         let mut s = 0.0f64;
         let mut just_added: Option<usize> = None;
         let mut last_s = -1.0f64;
-        let mut broken = false;
         for _ in 0..(4 * n + 8) {
             let event = self.next_event(bounds, s, just_added.filter(|_| last_s == s), max_scale);
             let (s_next, event) = event;
             match event {
-                Event::Done => {
-                    s = max_scale;
-                    break;
-                }
+                Event::Done => return (max_scale, false),
                 Event::Add(j, upper) => {
                     s = s_next.max(s);
                     last_s = s;
                     self.hold(s);
-                    match self.add(j, upper, bounds, s, identity, &mut q) {
+                    match self.add(j, upper, bounds, s, identity, q) {
                         Some(()) => just_added = Some(j),
-                        None => break, // the level cannot grow past s
+                        None => return (s, false), // the level cannot grow past s
                     }
                 }
                 Event::Remove(p) => {
@@ -346,31 +435,10 @@ impl BoundedSolver {
             // The path is continuous in s: a jump at the event means that the new system is too
             // ill-conditioned to trust. Stop at s with the point before the event.
             if !self.continuous(s) {
-                broken = true;
-                break;
+                return (s, true);
             }
         }
-        if broken {
-            x.copy_from_slice(&self.held);
-            bounds.clamp(x);
-            return LevelOutcome {
-                scale: s,
-                saturated: self.active.len(),
-            };
-        }
-        if s > 0.0 {
-            for i in 0..n {
-                x[i] = self.a[i] + s * self.b[i];
-            }
-        } else {
-            // s = 0: the level adds nothing (x₀ is the solution there, in either objective).
-            x.copy_from_slice(&self.x0);
-        }
-        bounds.clamp(x);
-        LevelOutcome {
-            scale: s,
-            saturated: self.active.len(),
-        }
+        (s, false)
     }
 
     /// Copies the level's task rows and target and the factor of `M·Mᵀ + λ²I`: the one of the
@@ -396,6 +464,11 @@ impl BoundedSolver {
                 .map(|f| (matrix, f)),
             _ => None,
         };
+        // The unbounded `w` solves this same system when the factor is lent and keeps every
+        // selected row (a dropped dependent row leaves the pseudo-inverse's least-squares `w`,
+        // not the kept rows' exact one).
+        self.lent = lent
+            .is_some_and(|(m, f)| f.kept == (0..m.height()).filter(|&r| m.is_selected(r)).count());
         let (kept, largest) = match lent {
             Some((matrix, factor)) => self.lend_task(matrix, factor, premultiplied, target),
             None => self.factor_task(level.map(|(m, _)| m), premultiplied, target, block),
@@ -770,6 +843,17 @@ impl BoundedSolver {
                 q(row, true);
             }
         }
+        // A joint that the null space leaves (numerically) no motion, `|Qᵀe_j| ≤ 1e-9`, can only
+        // reach an edge by rounding: it is held out of the events instead of entering the
+        // system, where its row of rounding errors would take a multiplier of ~1/|Qᵀe_j| and
+        // turn those errors into motion along the levels above.
+        if !identity {
+            let row = &self.qrows[p_new * n..(p_new + 1) * n];
+            if row.iter().map(|v| v * v).sum::<f64>() <= FROZEN {
+                self.is_active[j] = true;
+                return Some(());
+            }
+        }
         // (Q·q_j is needed only once the row is in the system.)
         let pivot = self.border(p_new);
         if self.independent(pivot, p_new) {
@@ -854,6 +938,13 @@ impl BoundedSolver {
         let n = self.n;
         let (rows, aside) = (&self.qrows, &mut self.w0);
         aside.copy_from_slice(&rows[p * n..(p + 1) * n]);
+    }
+
+    /// Whether the path starts at `x₀` with no task multiplier: below the first level always
+    /// (`ζ(0) = 0`), for the first level when `x₀ = 0` (its objective is `½‖x₀ + w‖²`, so
+    /// `ζ(0) = (M·Mᵀ)⁻¹·M·x₀`).
+    fn starts_at_x0(&self) -> bool {
+        !self.centred || self.x0.iter().all(|v| *v == 0.0)
     }
 
     /// Keeps the point of the current active set at s (before an event changes the set).

@@ -163,6 +163,9 @@ pub struct Hierarchy {
     /// Saturation in the null space ([`Hierarchy::solve_bounded`]).
     bounded: BoundedSolver,
     command: Vec<f64>,
+    /// SNS: the command after each level (row-major, levels × n), for the check that no level
+    /// moved it off a level above ([`keep_above`]).
+    after: Vec<f64>,
     /// Paper form, SNS: per level `J_i·P₁···P_{i−1}` and its inverse.
     paper_projected: Vec<TaskMatrix>,
     paper_inverses: Vec<TaskInverse>,
@@ -217,6 +220,7 @@ impl Hierarchy {
             method,
             bounded: BoundedSolver::new(n, height),
             command: vec![0.0; n],
+            after: vec![0.0; n * shapes.len()],
             paper_projected: match form {
                 HierarchyForm::Paper => shapes.iter().map(|s| TaskMatrix::zeros(*s, n)).collect(),
                 HierarchyForm::Exact => Vec::new(),
@@ -435,8 +439,11 @@ impl Hierarchy {
             spans,
             bottom_projected,
             bottom_projected_valid,
+            after,
+            n,
             ..
         } = self;
+        let n = *n;
         let form = *form;
         // Paper form: the levels' own Jacobians are the projectors' matrices; one arm's task in a
         // level over the whole rig has the other arm's columns zero, skipped in the projections.
@@ -485,6 +492,7 @@ impl Hierarchy {
                 if bounds.contains(scratch) {
                     x.copy_from_slice(scratch);
                     reports[k].scale = max_scale;
+                    after[k * n..(k + 1) * n].copy_from_slice(x);
                     continue;
                 }
             }
@@ -565,6 +573,7 @@ impl Hierarchy {
             );
             reports[k].scale = outcome.scale;
             reports[k].saturated = outcome.saturated.min(u16::MAX as usize) as u16;
+            after[k * n..(k + 1) * n].copy_from_slice(x);
         }
         let mut bottom_scale = 1.0;
         if let Some(b) = bottom {
@@ -598,6 +607,9 @@ impl Hierarchy {
                 },
             );
             bottom_scale = outcome.scale;
+        }
+        if keep_above(form, levels, reports, after, x) {
+            bottom_scale = 0.0;
         }
         out.copy_from_slice(x);
         bottom_scale
@@ -823,6 +835,89 @@ impl Hierarchy {
     /// What the last solve (and [`Hierarchy::evaluate`]) found at each level.
     pub fn reports(&self) -> &[LevelReport] {
         &self.reports[..self.levels_used]
+    }
+}
+
+/// The strict hierarchy checked on the bounded command `x`: each level j whose null space the
+/// levels below must keep (the exact form: every level with no damped level at or above it; the
+/// paper form: the first, when undamped) must see what the levels below added,
+/// `δ = x − x_j` (`after[j]`, the command after level j), as `J_j·δ = 0` to rounding
+/// ([`disturbance`]). Where that fails, the levels below came out of KKT systems too
+/// ill-conditioned to trust (an undamped level near a singularity above, whose huge
+/// intermediate values turn the rounding of the projections into motion along the rows above):
+/// the command goes back to the one before the first level below whose contribution disturbs
+/// level j, and that level and every one below it report scale 0 (they add nothing). Returns
+/// whether the term below every level was dropped.
+fn keep_above(
+    form: HierarchyForm,
+    levels: &[Level<'_>],
+    reports: &mut [LevelReport],
+    after: &[f64],
+    x: &mut [f64],
+) -> bool {
+    let (n, count) = (x.len(), levels.len());
+    let protected = (0..count)
+        .take_while(|&j| match form {
+            HierarchyForm::Exact => reports[j].inverse.damping == 0.0,
+            HierarchyForm::Paper => j == 0 && reports[0].inverse.damping == 0.0,
+        })
+        .count();
+    // The command the levels from `end` on (`count`: the term below them) have not added yet.
+    let mut end = count + 1;
+    let mut j = 0;
+    while j < protected.min(end.saturating_sub(1)) {
+        let start = &after[j * n..(j + 1) * n];
+        let command: &[f64] = if end > count {
+            x
+        } else {
+            &after[(end - 1) * n..end * n]
+        };
+        if !disturbance(levels[j].jacobian, start, command) {
+            j += 1;
+            continue;
+        }
+        // The first level below j whose command disturbs j (the term below all levels if none).
+        let culprit = (j + 1..end.min(count))
+            .find(|&k| disturbance(levels[j].jacobian, start, &after[k * n..(k + 1) * n]))
+            .unwrap_or(count);
+        for report in &mut reports[culprit.min(count)..count] {
+            report.scale = 0.0;
+            report.saturated = 0;
+        }
+        end = culprit;
+        j = 0;
+    }
+    if end <= count {
+        x.copy_from_slice(&after[(end - 1) * n..end * n]);
+        return true;
+    }
+    false
+}
+
+/// Whether `J·(x − x₀)` exceeds, on a selected row, 1e-7 of `Σ_c |J_rc·(x − x₀)_c|` (the
+/// magnitude its rounding is relative to) plus 1e-9 of `1 + Σ_c |J_rc·x_c|` (far below what the
+/// row's level counts as met, so that a contribution at rounding level passes).
+fn disturbance(j: &TaskMatrix, x0: &[f64], x: &[f64]) -> bool {
+    // The allowance of row r: Σ_c |J_rc|·w_c + 1e-9, w_c = 1e-7·|x_c − x₀_c| + 1e-9·|x_c|.
+    let weight = |a: f64, b: f64| 1e-7 * (a - b).abs() + 1e-9 * a.abs();
+    match j {
+        TaskMatrix::Six { matrix, rows } => {
+            let (mut value, mut allowance) = (Vector6::<f64>::zeros(), Vector6::<f64>::zeros());
+            for (c, (a, b)) in x.iter().zip(x0).enumerate().take(matrix.ncols()) {
+                let column = matrix.column(c);
+                value += column * (a - b);
+                allowance += column.abs() * weight(*a, *b);
+            }
+            (0..6).any(|r| rows.contains_row(r) && value[r].abs() > allowance[r] + 1e-9)
+        }
+        TaskMatrix::Dense(m) => (0..m.nrows()).any(|r| {
+            let (mut value, mut allowance) = (0.0f64, 0.0f64);
+            for (c, (a, b)) in x.iter().zip(x0).enumerate().take(m.ncols()) {
+                value += m[(r, c)] * (a - b);
+                allowance += m[(r, c)].abs() * weight(*a, *b);
+            }
+            value.abs() > allowance + 1e-9
+        }),
     }
 }
 

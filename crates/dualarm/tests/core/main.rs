@@ -20,5 +20,6 @@ mod relative_jacobian;
 mod samples;
 mod singularity;
 mod sns_qp;
+mod strict_hierarchy;
 mod task_jacobians;
 mod versus_eigen;
