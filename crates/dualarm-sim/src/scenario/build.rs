@@ -1545,7 +1545,7 @@ fn stack_key(error: &ConfigError, rig: &Rig, tasks: &[ExtraTask]) -> String {
         ConfigError::Bounds(_) => "controller.hard_bounds".to_string(),
         ConfigError::PromotionLevel { .. }
         | ConfigError::OwnTaskRows { .. }
-        | ConfigError::PromotedArm(_) => "controller.priority".to_string(),
+        | ConfigError::PromotedArm { .. } => "controller.priority".to_string(),
         _ => "controller".to_string(),
     }
 }

@@ -208,7 +208,8 @@ impl JointBounds {
     /// The bounds of the rig's models: each joint's range (unbounded for a continuous joint), its
     /// speed bound `min(v_model, max_velocity)` with `v_model` the model's speed limit
     /// ([`crate::model::Joint::max_velocity`], `+∞` where the model gives none), no acceleration
-    /// bound, no latency. Narrow them by editing `joints`.
+    /// bound, no latency. Narrow them by editing `joints`. A NaN `max_velocity` gives NaN speed
+    /// bounds, which [`crate::controller::Controller::new`] refuses.
     pub fn from_rig(rig: &Rig, period_s: f64, max_velocity: f64) -> JointBounds {
         JointBounds {
             period_s,
@@ -219,9 +220,11 @@ impl JointBounds {
                 .iter()
                 .flat_map(|arm| arm.model.joints())
                 .map(|joint| {
-                    let speed = joint
-                        .max_velocity
-                        .map_or(max_velocity, |v| v.min(max_velocity));
+                    // A NaN bound stays NaN (`f64::min` would drop it), for validation to refuse.
+                    let speed = match joint.max_velocity {
+                        Some(v) if !max_velocity.is_nan() => v.min(max_velocity),
+                        _ => max_velocity,
+                    };
                     JointBound::new(joint.range.lower, joint.range.upper, speed)
                 })
                 .collect(),

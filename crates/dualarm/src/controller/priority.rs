@@ -34,9 +34,20 @@ use nalgebra::DMatrix;
 
 use crate::kinematics::{Rig, RigData, MAX_ARMS};
 
-/// A set of arms of a rig, by index (a bit mask of [`MAX_ARMS`] bits).
+/// A set of arms of a rig, by index (a bit mask of [`MAX_ARMS`] bits). Displayed as the list of
+/// its indices, `{0, 2}`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Hash)]
 pub struct ArmSet(u32);
+
+impl std::fmt::Display for ArmSet {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{{")?;
+        for (k, i) in self.iter().enumerate() {
+            write!(f, "{}{i}", if k == 0 { "" } else { ", " })?;
+        }
+        write!(f, "}}")
+    }
+}
 
 impl ArmSet {
     /// No arm.

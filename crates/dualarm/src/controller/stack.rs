@@ -159,7 +159,10 @@ impl StackConfig {
             }
             if let PriorityMode::Explicit(set) = term.priority {
                 if set.span() > rig.arm_count() {
-                    return Err(ConfigError::PromotedArm(set));
+                    return Err(ConfigError::PromotedArm {
+                        promoted: set,
+                        arms: rig.arm_count(),
+                    });
                 }
             }
         }
@@ -332,8 +335,17 @@ pub enum ConfigError {
         got: usize,
     },
     /// A promoted arm that does not exist.
-    #[error("joint limits: the promotion {0:?} names an arm the rig does not have")]
-    PromotedArm(ArmSet),
+    #[error(
+        "joint limits: the promotion of the arms {promoted} names an arm the rig does not have \
+         (it has {arms}: indices 0 to {last})",
+        last = .arms.saturating_sub(1)
+    )]
+    PromotedArm {
+        /// The promoted arms (by index).
+        promoted: ArmSet,
+        /// The rig's arms.
+        arms: usize,
+    },
     /// A bad inverse parameter.
     #[error("inverse: {0}")]
     Inverse(InverseError),

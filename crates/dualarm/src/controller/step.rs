@@ -417,8 +417,10 @@ impl Controller {
     /// a wrong length, a non-finite position or a task without a valid target it writes zeros and
     /// says so in the status. With hard bounds that bound a joint's acceleration, a failed step
     /// brakes that joint as hard as its bound allows instead (its previous command moved towards
-    /// zero by `a·Δt`), so that a robot at speed is not told to stop within one period; and it
-    /// reports every level's scale and `bounds.min_scale` as 0 (the command holds nothing of them).
+    /// zero by `a·Δt`), so that a robot at speed is not told to stop within one period. A failed
+    /// step, with or without hard bounds, reports every level's scale and `bounds.min_scale` as 0
+    /// and no level met (the command holds nothing of them); the levels' rank, σ_min and residual
+    /// are not measured in it (their last values or 0).
     /// A step that cannot write its command (`out` of the wrong length) counts as one that sent
     /// the braking command: the next step's acceleration bound starts from it.
     pub fn step(&mut self, q: &[f64], out: &mut [f64]) -> StepStatus {
@@ -431,24 +433,27 @@ impl Controller {
                 bounds.brake(out);
             }
             bounds.record(out);
-            let count = status.level_count.min(MAX_LEVELS);
             if ok {
                 // The rise limit of the next step starts from these scales; a failed step leaves
                 // the last good ones (its braking is the acceleration bound's business, and a
                 // single bad reading must not hold the relative task back).
+                let count = status.level_count.min(MAX_LEVELS);
                 bounds.record_scales(status.levels[..count].iter().map(|l| l.scale));
-            } else {
-                // The zero or braking command holds nothing of any level: say so rather than leave
-                // the defaults (scale 1: "the level fits") or a solve's report of a command not
-                // sent.
-                for level in &mut status.levels[..count] {
-                    level.scale = 0.0;
-                    level.saturated = 0;
-                }
-                status.bounds.active = false;
-                status.bounds.at_edge = 0;
-                status.bounds.min_scale = 0.0;
             }
+        }
+        if status.outcome != StepOutcome::Ok {
+            // The zero or braking command holds nothing of any level: say so rather than leave the
+            // defaults (scale 1: "the level fits") or a solve's report of a command not sent; with
+            // or without hard bounds.
+            let count = status.level_count.min(MAX_LEVELS);
+            for level in &mut status.levels[..count] {
+                level.scale = 0.0;
+                level.saturated = 0;
+                level.met = false;
+            }
+            status.bounds.active = false;
+            status.bounds.at_edge = 0;
+            status.bounds.min_scale = 0.0;
         }
         status
     }

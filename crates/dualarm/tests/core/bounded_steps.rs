@@ -388,6 +388,21 @@ fn bad_bounds_are_refused_by_name() {
         &|b| b.joints[5].max_acceleration = -1.0,
         &field(5, BoundField::MaxAcceleration),
     );
+    // A NaN speed bound is refused also where every model gives its own (the smaller of the two
+    // would otherwise drop the NaN).
+    let experiment = pair::experiment();
+    let experiment_rig = Rig::from_pair(&experiment);
+    assert!(experiment_rig
+        .arms()
+        .iter()
+        .flat_map(|a| a.model.joints())
+        .all(|j| j.max_velocity.is_some()));
+    let mut config = pair::config(&experiment, false);
+    config.bounds = Some(JointBounds::from_rig(&experiment_rig, 0.01, f64::NAN));
+    match Controller::new(&experiment_rig, config.stack(&experiment_rig).unwrap()) {
+        Err(ConfigError::Bounds(e)) => assert!(field(0, BoundField::MaxVelocity)(&e), "{e}"),
+        other => panic!("accepted or wrong error: {:?}", other.err()),
+    }
     // The previous command: right length, finite.
     let mut config = pair::config(&arms, true);
     config.bounds = Some(JointBounds::from_rig(&rig, 0.01, 1.0));
@@ -612,6 +627,38 @@ fn a_previous_command_beyond_the_speed_bound_makes_the_box_infeasible() {
 /// `bounds.min_scale` 1) after a step in which the bounds had scaled them. A failed step under hard
 /// bounds reports scale 0 for every level, no joint at an edge and saturation in the null space not
 /// run, as the simulator's log already writes it.
+#[test]
+fn without_hard_bounds_a_failed_step_also_reports_that_no_level_contributed() {
+    let arms = pair::planar();
+    let config = pair::config(&arms, true);
+    assert!(config.bounds.is_none());
+    let q_a = [0.3, 1.2, 0.5];
+    let q_b = [0.4, -1.0, 0.3];
+    let mut c = pair::cooperative(&arms, &config, &q_a, &q_b);
+    let q = pair::stacked(&q_a, &q_b);
+    let mut out = [0.0; 6];
+    assert_eq!(c.controller.step(&q, &mut out).outcome, StepOutcome::Ok);
+    let mut bad = q.clone();
+    bad[4] = f64::INFINITY;
+    for status in [
+        c.controller.step(&bad, &mut out),
+        c.controller.step(&q[..5], &mut out),
+    ] {
+        assert_ne!(status.outcome, StepOutcome::Ok);
+        assert_eq!(out, [0.0; 6]);
+        assert!(!status.bounds.enabled);
+        assert_eq!(status.bounds.min_scale, 0.0, "{:?}", status.bounds);
+        assert!(!status.levels().is_empty());
+        for level in status.levels() {
+            assert_eq!((level.scale, level.saturated, level.met), (0.0, 0, false));
+        }
+    }
+    let status = c.controller.step(&q, &mut out);
+    assert_eq!(status.outcome, StepOutcome::Ok);
+    assert_eq!(status.bounds.min_scale, 1.0);
+    assert!(status.levels().iter().all(|l| l.scale == 1.0));
+}
+
 #[test]
 fn a_failed_step_reports_that_no_level_contributed() {
     let arms = pair::planar();

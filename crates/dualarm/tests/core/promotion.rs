@@ -117,3 +117,25 @@ fn a_jaco_master_of_two_lwr_arms_is_promoted_alone() {
     assert_eq!(promotion, ArmSet::of(&[0]));
     assert_eq!(promotion.promotion_name(rig.names(), 0), "a");
 }
+
+#[test]
+fn promoting_an_arm_the_rig_does_not_have_is_refused_by_its_index() {
+    use dualarm::controller::{ConfigError, PriorityMode};
+    let arms = pair::planar();
+    let rig = Rig::from_pair(&arms);
+    let mut config = pair::config(&arms, true);
+    config.priority = PriorityMode::Explicit(ArmSet::EMPTY.with(0).with(4));
+    let error = match config.stack(&rig).map(|stack| Controller::new(&rig, stack)) {
+        Ok(Err(e)) | Err(e) => e,
+        Ok(Ok(_)) => panic!("accepted"),
+    };
+    assert!(
+        matches!(error, ConfigError::PromotedArm { arms: 2, promoted } if promoted == ArmSet::of(&[0, 4])),
+        "{error:?}"
+    );
+    let text = error.to_string();
+    assert!(
+        text.contains("{0, 4}") && text.contains("indices 0 to 1"),
+        "{text}"
+    );
+}
