@@ -4,13 +4,18 @@
 //!
 //! The paper's experiment: the Jaco (arm `a`, the master) moves its tool 2 cm along +x and back
 //! while the LWR 4+ (arm `b`) keeps the relative pose; q_A3 and q_B1 have the limits of Table 4.
+//! Hard joint bounds (`JointBounds`: the models' ranges and speed limits, 1 rad/s at most, an
+//! acceleration bound of 20 rad/s²) guarantee that no command crosses them; the soft repulsion of
+//! the paper keeps the joints away from them.
 //!
 //! `cargo run --release -p dualarm --example realtime_loop`
 
 use std::f64::consts::PI;
 use std::time::{Duration, Instant};
 
-use dualarm::controller::{Controller, CooperativeConfig, JointLimit, StepOutcome};
+use dualarm::controller::{
+    Controller, CooperativeConfig, JointBound, JointBounds, JointLimit, StepOutcome,
+};
 use dualarm::kinematics::{Arm, Rig, RigData};
 use dualarm::linalg::HierarchyForm;
 use dualarm::model::samples;
@@ -40,6 +45,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     config.max_joint_speed = 1.0; // rad/s: this loop's safety bound
                                   // The exact form meets the tool task too; the paper's form (the default) lags behind it.
     config.hierarchy = HierarchyForm::Exact;
+    // Hard bounds for a 1 kHz loop: positions from the models' ranges, speeds at most 1 rad/s, and
+    // no joint's command changing by more than 20 rad/s² · 1 ms from one period to the next.
+    let mut bounds = JointBounds::from_rig(&rig, 0.001, 1.0);
+    for joint in &mut bounds.joints {
+        *joint = JointBound {
+            max_acceleration: 20.0,
+            ..*joint
+        };
+    }
+    config.bounds = Some(bounds);
     let mut controller = Controller::new(&rig, config.stack(&rig)?)?;
     let relative = controller.task_id("relative_b").ok_or("no relative task")?;
     let tool = controller.task_id("tool_a").ok_or("no tool task")?;
@@ -83,12 +98,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let levels = status.levels();
             println!(
                 "t = {t:.0} s: relative task met {} (residual {:.1e}), tool task residual {:.1e}, \
-                 {} critical joint(s), speed scale {:.2}, promotion {}",
+                 {} critical joint(s), hard bounds active {} (smallest level scale {:.2}), \
+                 promotion {}",
                 levels[0].met,
                 levels[0].residual,
                 levels[1].residual,
                 status.critical_joints,
-                status.velocity_scale,
+                status.bounds.active,
+                status.bounds.min_scale,
                 status.promoted.promotion_name(rig.names(), 0)
             );
         }

@@ -373,11 +373,11 @@ pub enum TargetError {
     /// A NaN or infinite entry.
     #[error("a target entry is not finite")]
     NonFinite,
-    /// A rotation that is not one.
-    #[error(
-        "the rotation is not a rotation matrix: max |RᵀR − I| = {deviation:e} (tolerance {}), or det R ≤ 0",
-        crate::controller::task::ROTATION_TOLERANCE
-    )]
+    /// A rotation that is not one: its columns not orthonormal within
+    /// [`crate::controller::ROTATION_TOLERANCE`] (a rotation integrated or composed many times
+    /// drifts: re-orthonormalise it first, e.g. with nalgebra's `Rotation3::renormalize`), or a
+    /// reflection (`det R = −1`).
+    #[error("the rotation is not a rotation matrix: {}", not_a_rotation(*.deviation))]
     NotARotation {
         /// The deviation found.
         deviation: f64,
@@ -393,4 +393,20 @@ pub enum TargetError {
     /// No task with this id.
     #[error("no task {0}")]
     UnknownTask(usize),
+}
+
+/// The reason of [`TargetError::NotARotation`] for the deviation `max |RᵀR − I|` found.
+fn not_a_rotation(deviation: f64) -> String {
+    let tolerance = crate::controller::task::ROTATION_TOLERANCE;
+    if deviation <= tolerance {
+        format!(
+            "its columns are orthonormal (max |RᵀR − I| = {deviation:e}) but det R = −1 (a \
+             reflection)"
+        )
+    } else {
+        format!(
+            "max |RᵀR − I| = {deviation:e}, above the tolerance {tolerance:e}; re-orthonormalise \
+             it (e.g. nalgebra's Rotation3::renormalize)"
+        )
+    }
 }

@@ -105,6 +105,8 @@ pub struct Task {
 
 impl Task {
     /// The pose of `arm`'s tool in `reference`'s tool frame, all six rows, gain 10/s (the paper's).
+    /// Its target is [`crate::kinematics::RigData::relative_pose`]`(reference, arm)` (note the
+    /// order there: the reference first).
     pub fn relative_pose(name: impl Into<String>, arm: usize, reference: usize) -> Task {
         Task {
             name: name.into(),

@@ -218,7 +218,9 @@ impl RigData {
         &self.world_from_tool[i]
     }
 
-    /// `R_e ← X_e`: arm `arm`'s tool in arm `reference`'s tool frame.
+    /// `R_e ← X_e`: arm `arm`'s tool in arm `reference`'s tool frame (`reference_from_arm`; the
+    /// reference first, as in the frame names, whereas [`crate::controller::Task::relative_pose`]
+    /// takes `arm, reference`: `Task::relative_pose("rel", x, r)` holds `relative_pose(r, x)`).
     pub fn relative_pose(&self, reference: usize, arm: usize) -> Pose {
         self.world_from_tool[reference].inv_mul(&self.world_from_tool[arm])
     }

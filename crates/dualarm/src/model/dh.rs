@@ -4,7 +4,7 @@
 //! ```toml
 //! name = "planar_3r"
 //! convention = "standard"        # or "modified"
-//! base = { xyz = [0, 0, 0], rpy = [0, 0, 0] }   # optional: world... of the DH frame 0 in the base
+//! base = { xyz = [0, 0, 0], rpy = [0, 0, 0] }   # optional: DH frame 0 in the chain's base frame
 //! tool = { xyz = [0, 0, 0], rpy = [0, 0, 0] }   # optional: tool frame in the last DH frame
 //!
 //! [[joints]]
@@ -34,6 +34,32 @@
 //! In both, the joint variable q (what a driver reports) enters as `θ_i = sign·q + theta` for a
 //! revolute joint and `d_i = sign·q + d` for a prismatic one: `theta` and `d` are the constant
 //! parts (the manufacturer's zero offset). `base_from_tool = base · A_1 ··· A_n · tool`.
+//!
+//! **In code** (no file): the same table from [`DhTable::new`] and [`DhRow::revolute`] /
+//! [`DhRow::prismatic`], checked by [`DhTable::build`] with the file's ranges:
+//!
+//! ```
+//! use dualarm::model::dh::{DhConvention, DhRow, DhTable, XyzRpy};
+//! use std::f64::consts::FRAC_PI_2;
+//!
+//! // A 3-joint arm: a vertical axis, then two parallel ones (a in m, α θ in rad).
+//! let arm = DhTable::new(
+//!     "my_arm",
+//!     DhConvention::Standard,
+//!     vec![
+//!         DhRow::revolute(0.0, FRAC_PI_2, 0.3, 0.0).with_range(-2.9, 2.9).with_max_velocity(2.0),
+//!         DhRow::revolute(0.4, 0.0, 0.0, 0.0).with_range(-2.0, 2.0),
+//!         DhRow::revolute(0.3, 0.0, 0.0, 0.0).named("wrist"),
+//!     ],
+//! )
+//! .with_tool(XyzRpy { xyz: [0.05, 0.0, 0.0], rpy: [0.0; 3] })
+//! .build()
+//! .unwrap();
+//! assert_eq!(arm.dof(), 3);
+//! assert!(DhTable::new("bad", DhConvention::Standard, vec![DhRow::revolute(f64::NAN, 0.0, 0.0, 0.0)])
+//!     .build()
+//!     .is_err());
+//! ```
 
 use std::path::Path;
 
@@ -116,6 +142,64 @@ pub struct DhRow {
     pub max_velocity: Option<f64>,
 }
 
+impl DhRow {
+    /// A revolute joint's row `(a, α, d, θ)` (m, rad): sign 1, no range (continuous), no speed
+    /// limit; add them with [`DhRow::with_range`] and [`DhRow::with_max_velocity`].
+    pub fn revolute(a: f64, alpha: f64, d: f64, theta: f64) -> DhRow {
+        DhRow {
+            name: None,
+            kind: DhJointType::Revolute,
+            a,
+            alpha,
+            d,
+            theta,
+            sign: 1.0,
+            lower: None,
+            upper: None,
+            max_velocity: None,
+        }
+    }
+
+    /// A prismatic joint's row `(a, α, d, θ)` (m, rad; `d` the constant part of d), as
+    /// [`DhRow::revolute`].
+    pub fn prismatic(a: f64, alpha: f64, d: f64, theta: f64) -> DhRow {
+        DhRow {
+            kind: DhJointType::Prismatic,
+            ..DhRow::revolute(a, alpha, d, theta)
+        }
+    }
+
+    /// The same row with the range `[lower, upper]` of q (rad or m).
+    pub fn with_range(self, lower: f64, upper: f64) -> DhRow {
+        DhRow {
+            lower: Some(lower),
+            upper: Some(upper),
+            ..self
+        }
+    }
+
+    /// The same row with the speed limit `|q̇| ≤ max_velocity` (rad/s or m/s).
+    pub fn with_max_velocity(self, max_velocity: f64) -> DhRow {
+        DhRow {
+            max_velocity: Some(max_velocity),
+            ..self
+        }
+    }
+
+    /// The same row with `q` entering with the sign `sign` (1 or −1).
+    pub fn with_sign(self, sign: f64) -> DhRow {
+        DhRow { sign, ..self }
+    }
+
+    /// The same row with a joint name (default `joint<i>`, from 1).
+    pub fn named(self, name: &str) -> DhRow {
+        DhRow {
+            name: Some(name.to_string()),
+            ..self
+        }
+    }
+}
+
 #[cfg(feature = "loaders")]
 fn one() -> f64 {
     1.0
@@ -141,6 +225,41 @@ pub struct DhTable {
 }
 
 impl DhTable {
+    /// A table in code: its rows base to tool, DH frame 0 at the chain's base, the tool frame at
+    /// the last DH frame (change them with [`DhTable::with_base`] and [`DhTable::with_tool`]).
+    pub fn new(name: &str, convention: DhConvention, joints: Vec<DhRow>) -> DhTable {
+        DhTable {
+            name: name.to_string(),
+            convention,
+            notes: None,
+            base: None,
+            tool: None,
+            joints,
+        }
+    }
+
+    /// The same table with DH frame 0 at `base` in the chain's base frame.
+    pub fn with_base(self, base: XyzRpy) -> DhTable {
+        DhTable {
+            base: Some(base),
+            ..self
+        }
+    }
+
+    /// The same table with the tool frame at `tool` in the last DH frame.
+    pub fn with_tool(self, tool: XyzRpy) -> DhTable {
+        DhTable {
+            tool: Some(tool),
+            ..self
+        }
+    }
+
+    /// Builds the chain of a table made in code, checked as a file is (its errors name the table:
+    /// `DH table 'NAME'`).
+    pub fn build(&self) -> Result<SerialChain, ModelError> {
+        self.to_chain(Path::new(&format!("DH table '{}'", self.name)))
+    }
+
     /// Builds the chain. `origin` names the file in messages.
     pub fn to_chain(&self, origin: &Path) -> Result<SerialChain, ModelError> {
         let bad = |key: String, message: String| ModelError::Toml {

@@ -92,6 +92,40 @@ fn targets_that_are_not_poses_are_refused_and_stop_the_command() {
 }
 
 #[test]
+fn a_refused_rotation_says_whether_it_drifted_or_is_a_reflection() {
+    let mut c = controller();
+    let arms = pair::experiment();
+    let good =
+        *pair::kinematics(&arms, &pair::EXPERIMENT_Q_A, &pair::EXPERIMENT_Q_B).world_from_a_tool();
+    let mut drifted = good;
+    drifted.rotation = Rotation3::from_matrix_unchecked(good.rotation.matrix() * 1.000002);
+    let text = c
+        .controller
+        .set_pose_target(c.master, &drifted, &Twist::zeros())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        text.contains("above the tolerance") && text.contains("renormalize"),
+        "{text}"
+    );
+    // Re-orthonormalised as the message says, the same target is taken.
+    let mut mended = drifted;
+    mended.rotation.renormalize();
+    c.controller
+        .set_pose_target(c.master, &mended, &Twist::zeros())
+        .unwrap();
+    let mut mirrored = good;
+    let flip = Matrix3::from_diagonal(&nalgebra::Vector3::new(1.0, 1.0, -1.0));
+    mirrored.rotation = Rotation3::from_matrix_unchecked(good.rotation.matrix() * flip);
+    let text = c
+        .controller
+        .set_pose_target(c.master, &mirrored, &Twist::zeros())
+        .unwrap_err()
+        .to_string();
+    assert!(text.contains("reflection"), "{text}");
+}
+
+#[test]
 fn wrong_lengths_give_zero_and_say_so() {
     let mut c = controller();
     let mut out = [1.0; 13];

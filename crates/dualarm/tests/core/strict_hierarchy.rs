@@ -4,45 +4,31 @@
 //! scale of 1).
 
 use std::f64::consts::{FRAC_PI_2 as HALF_PI, PI};
-use std::path::Path;
 
 use dualarm::controller::{Controller, JointBound, JointBounds, StackConfig, Target, Task};
 use dualarm::kinematics::{Arm, Rig, RigData};
 use dualarm::linalg::{HierarchyForm, InverseMethod};
-use dualarm::model::dh::{DhConvention, DhJointType, DhRow, DhTable, XyzRpy};
+use dualarm::model::dh::{DhConvention, DhRow, DhTable, XyzRpy};
 use dualarm::model::SerialChain;
 use dualarm::spatial::pose_from_xyz_rpy;
 
-/// A revolute chain from rows `[a, α, d, θ, lower, upper, max_velocity]`.
+/// A revolute chain from rows `[a, α, d, θ, lower, upper, max_velocity]`, built in code.
 fn chain(convention: DhConvention, rows: &[[f64; 7]], tool_z: f64) -> SerialChain {
     let joints = rows
         .iter()
-        .map(|r| DhRow {
-            name: None,
-            kind: DhJointType::Revolute,
-            a: r[0],
-            alpha: r[1],
-            d: r[2],
-            theta: r[3],
-            sign: 1.0,
-            lower: Some(r[4]),
-            upper: Some(r[5]),
-            max_velocity: Some(r[6]),
+        .map(|r| {
+            DhRow::revolute(r[0], r[1], r[2], r[3])
+                .with_range(r[4], r[5])
+                .with_max_velocity(r[6])
         })
         .collect();
-    DhTable {
-        name: "arm".into(),
-        convention,
-        notes: None,
-        base: None,
-        tool: Some(XyzRpy {
+    DhTable::new("arm", convention, joints)
+        .with_tool(XyzRpy {
             xyz: [0.0, 0.0, tool_z],
             rpy: [0.0; 3],
-        }),
-        joints,
-    }
-    .to_chain(Path::new("in code"))
-    .unwrap()
+        })
+        .build()
+        .unwrap()
 }
 
 /// A 6R arm (standard DH, UR-like) and a 7R arm (modified DH, LWR-like), 1.1 m apart, facing.
