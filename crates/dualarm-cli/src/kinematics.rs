@@ -6,6 +6,7 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 use dualarm::kinematics::{Arm, DualArm, DualArmData, KinematicsData};
 use dualarm::model::{load_model, ChainSelection, SerialChain};
+use dualarm::range::{ANGLE_RAD, JOINT_POSITION, LENGTH_M};
 use dualarm::spatial::{pose_from_xyz_rpy, Pose};
 use nalgebra::Matrix6xX;
 use serde::Serialize;
@@ -65,15 +66,35 @@ fn load(
     Ok(load_model(model, &selection)?)
 }
 
+/// The joint values of `--q`/`--qa`/`--qb`: one per joint, each within the range a scenario
+/// file accepts for joint positions (`|q| ≤ 1000` rad or m); a value outside the model's range
+/// of its joint is computed as asked, with a note on stderr.
 fn joint_values(text: &str, what: &str, model: &SerialChain) -> Result<Vec<f64>> {
     let q = parse_list(text, what)?;
     if q.len() != model.dof() {
         bail!(
-            "{what}: the model '{}' has {} joints, got {} values",
+            "{what}: the model '{}' has {} joint{}, got {} value{}",
             model.name(),
             model.dof(),
-            q.len()
+            if model.dof() == 1 { "" } else { "s" },
+            q.len(),
+            if q.len() == 1 { "" } else { "s" }
         );
+    }
+    for (i, (value, joint)) in q.iter().zip(model.joints()).enumerate() {
+        if let Err(message) = JOINT_POSITION.check(*value) {
+            bail!("{what}: value {} (joint '{}') {message}", i + 1, joint.name);
+        }
+        let range = joint.range;
+        if *value < range.lower || *value > range.upper {
+            eprintln!(
+                "note: {what}: value {} = {value} lies outside the range [{}, {}] of joint '{}'",
+                i + 1,
+                range.lower,
+                range.upper,
+                joint.name
+            );
+        }
     }
     Ok(q)
 }
@@ -202,6 +223,14 @@ fn base_pose(text: &Option<String>, what: &str) -> Result<Pose> {
             "{what}: expected 6 values x,y,z,roll,pitch,yaw, got {}",
             v.len()
         );
+    }
+    // The ranges of a scenario file's base poses: |xyz| ≤ 1000 m, |rpy| ≤ 1000 rad.
+    for (i, value) in v.iter().enumerate() {
+        let range = if i < 3 { &LENGTH_M } else { &ANGLE_RAD };
+        if let Err(message) = range.check(*value) {
+            let name = ["x", "y", "z", "roll", "pitch", "yaw"][i];
+            bail!("{what}: {name} (value {}) {message}", i + 1);
+        }
     }
     Ok(pose_from_xyz_rpy([v[0], v[1], v[2]], [v[3], v[4], v[5]]))
 }

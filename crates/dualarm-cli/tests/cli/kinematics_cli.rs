@@ -317,7 +317,10 @@ fn relative_bad_inputs() {
     );
 }
 
-/// A regression: results that are not finite were printed as `null`, with exit 0.
+/// A regression: results that are not finite were printed as `null`, with exit 0; then joint
+/// values and base poses of any finite size were taken (1e308 overflowed, 1e20 gave meaningless
+/// poses). They are held to a scenario file's ranges (|q| ≤ 1000, |xyz| ≤ 1000 m, |rpy| ≤ 1000
+/// rad); a value beyond its joint's model range is computed, with a note.
 #[test]
 fn overflowing_results_are_errors_not_null() {
     let dir = tempfile::tempdir().unwrap();
@@ -331,7 +334,29 @@ fn overflowing_results_are_errors_not_null() {
     let prismatic = prismatic.to_string_lossy().into_owned();
     fails_with(
         &dualarm(&["kinematics", "--model", &prismatic, "--q", "1e308,1e308"]),
-        &["not finite", "position[2] = inf", "--q 1e308,1e308"],
+        &[
+            "--q: value 1 (joint 'joint1')",
+            "[-1000, 1000] rad or m",
+            "1e308",
+        ],
+    );
+    fails_with(
+        &dualarm(&["kinematics", "--model", &prismatic, "--q", "0,1e20"]),
+        &["--q: value 2 (joint 'joint2')", "1e20"],
+    );
+    // Beyond the LWR 4+'s range of A1 (±2.967 rad): computed, with a note naming the joint.
+    let lwr = dualarm(&[
+        "kinematics",
+        "--model",
+        &model("lwr4plus.toml"),
+        "--q",
+        "3.5,0,0,0,0,0,0",
+    ]);
+    json(&lwr);
+    let note = String::from_utf8_lossy(&lwr.stderr);
+    assert!(
+        note.contains("note: --q: value 1 = 3.5 lies outside the range") && note.contains("'a1'"),
+        "{note}"
     );
     // Finite joint values of sane size still work.
     json(&dualarm(&[
@@ -399,6 +424,22 @@ fn overflowing_results_are_errors_not_null() {
             "--base-b",
             "-1e308,0,0,0,0,0",
         ]),
-        &["not finite", "position[0] = -inf", "--base-a"],
+        &["--base-a: x (value 1)", "[-1000, 1000] m", "1e308"],
+    );
+    fails_with(
+        &dualarm(&[
+            "relative",
+            "--model-a",
+            &planar,
+            "--model-b",
+            &planar,
+            "--qa",
+            "0,0,0",
+            "--qb",
+            "0,0,0",
+            "--base-b",
+            "0,0,0,0,0,2000",
+        ]),
+        &["--base-b: yaw (value 6)", "[-1000, 1000] rad", "2000"],
     );
 }
