@@ -49,8 +49,16 @@ fn main() {
     };
     if let Err(error) = result {
         eprintln!("error: {error}");
+        // A cause whose text the lines above already hold (our errors name their sources in
+        // their own message) is not printed again.
+        let mut said = error.to_string();
         for cause in error.chain().skip(1) {
-            eprintln!("  caused by: {cause}");
+            let text = cause.to_string();
+            if !said.contains(&text) {
+                eprintln!("  caused by: {text}");
+                said.push('\n');
+                said.push_str(&text);
+            }
         }
         std::process::exit(1);
     }

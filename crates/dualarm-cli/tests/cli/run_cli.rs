@@ -502,3 +502,31 @@ fn a_physics_run_writes_the_internal_wrench_columns_and_keys() {
     assert_eq!(summary["physics_warnings"], 0);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// An error prints each cause once: a model that cannot be read was the scenario error's line
+/// followed by two `caused by` lines repeating it (docs/scenarios.md shows the one line).
+#[test]
+fn an_error_says_its_causes_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = small_scenario("").replacen(
+        &format!("model = \"{}\"", models().join("planar3r.toml").display()),
+        "model = \"./no_such_arm.toml\"",
+        1,
+    );
+    std::fs::write(dir.path().join("case.toml"), text).unwrap();
+    let o = dualarm(&["run", "case.toml", "--out", "out"], dir.path());
+    assert_eq!(o.status.code(), Some(1));
+    let text = stderr(&o);
+    assert!(
+        text.starts_with(
+            "error: scenario file case.toml: arms.a.model (line 6): cannot read model file"
+        ),
+        "{text}"
+    );
+    assert_eq!(text.lines().count(), 1, "{text}");
+    assert_eq!(
+        text.matches("No such file or directory").count(),
+        1,
+        "{text}"
+    );
+}
