@@ -1084,7 +1084,8 @@ impl Builder<'_> {
     }
 
     /// The tasks below level 2 (`[[tasks]]`): their levels (from level 3, index 2 on, with no
-    /// level skipped), and what the summaries and logs need to know of them. Targets default to
+    /// level skipped; the tasks may be listed in any order, those of one level keep the order in
+    /// which they are listed), and what the summaries and logs need to know of them. Targets default to
     /// the initial pose or joints.
     fn extra_tasks(
         &self,
@@ -1093,8 +1094,9 @@ impl Builder<'_> {
         start: &RigData,
         q0: &[f64],
     ) -> Result<(Vec<Vec<Task>>, Vec<ExtraTask>)> {
-        let mut levels: Vec<Vec<Task>> = Vec::new();
-        let mut out: Vec<ExtraTask> = Vec::new();
+        // Each task with its level as written, in the order listed.
+        let mut tasks: Vec<(i64, Task)> = Vec::with_capacity(list.len());
+        let mut out: Vec<ExtraTask> = Vec::with_capacity(list.len());
         for (i, entry) in list.iter().enumerate() {
             let key = |field: &str| format!("tasks[{i}].{field}");
             let (name, level, arm_name) = match entry {
@@ -1123,13 +1125,12 @@ impl Builder<'_> {
                     ),
                 )
             })?;
-            let max_level = levels.len() as i64 + 3;
-            if !(3..=max_level).contains(&level) {
+            if level < 3 {
                 return Err(self.invalid(
                     key("level"),
                     format!(
                         "levels 1 and 2 are the relative and the master's tasks; a task here \
-                         sits at level 3 or below, with no level skipped: 3..={max_level}, got {level}"
+                         sits at level 3 or below, got {level}"
                     ),
                 ));
             }
@@ -1213,17 +1214,39 @@ impl Builder<'_> {
                     )
                 }
             };
-            let index = (level - 3) as usize;
-            if index == levels.len() {
-                levels.push(Vec::new());
-            }
-            levels[index].push(task);
+            tasks.push((level, task));
             out.push(ExtraTask {
                 name: name.clone(),
-                level: index + 2,
+                // Set below, once every level is known to be one of 3..=the deepest.
+                level: 0,
                 arm,
                 kind,
             });
+        }
+        // The levels of all the tasks, in any order, must fill 3..=the deepest: a skipped level is
+        // blamed on the first task listed at the next level used below it.
+        let used: std::collections::BTreeSet<i64> = tasks.iter().map(|(l, _)| *l).collect();
+        if let Some((missing, next)) = (3..)
+            .zip(used.iter().copied())
+            .find(|(expected, used)| expected != used)
+        {
+            let i = tasks
+                .iter()
+                .position(|(l, _)| *l == next)
+                .expect("a level in use is some task's");
+            return Err(self.invalid(
+                format!("tasks[{i}].level"),
+                format!(
+                    "the tasks' levels must run from 3 with no level skipped, in any order; \
+                     no task sits at level {missing}, got {next}"
+                ),
+            ));
+        }
+        let mut levels: Vec<Vec<Task>> = (0..used.len()).map(|_| Vec::new()).collect();
+        for ((level, task), extra) in tasks.into_iter().zip(out.iter_mut()) {
+            let index = (level - 3) as usize;
+            levels[index].push(task);
+            extra.level = index + 2;
         }
         Ok((levels, out))
     }

@@ -178,7 +178,7 @@ pub fn documented() -> Vec<(&'static str, String)> {
         ),
         (
             "tasks[].level",
-            "whole number from 3, no level skipped".into(),
+            "whole number from 3; over all tasks, in any order, no level skipped".into(),
         ),
         (
             "tasks[].joints[]",

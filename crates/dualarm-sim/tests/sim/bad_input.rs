@@ -624,3 +624,77 @@ fn an_empty_master_task_is_named_by_its_components_key() {
     let line = format!("line {}", line_of(&text, "components = []"));
     assert_names(&text, "task.components", &["at least one component", &line]);
 }
+
+// Defect: a `[[tasks]]` level was checked against the tasks listed before it, so a valid stack
+// written out of level order (a level-4 task before a level-3 one) was refused with
+// "3..=3, got 4". Any order is valid; the levels of all the tasks must fill 3..=the deepest.
+
+/// `base()` with posture tasks `(name, level, arm, joint)`, listed in the order given.
+fn with_tasks(tasks: &[(&str, i64, &str, usize)]) -> String {
+    let mut block = String::new();
+    for (name, level, arm, joint) in tasks {
+        block.push_str(&format!(
+            "[[tasks]]\ntype = \"posture\"\nname = \"{name}\"\nlevel = {level}\narm = \"{arm}\"\njoints = [{joint}]\n\n"
+        ));
+    }
+    base().replace("[controller]", &format!("{block}[controller]"))
+}
+
+#[test]
+fn tasks_may_be_listed_in_any_level_order() {
+    let (p, q, r) = (("p", 3, "a", 1), ("q", 4, "a", 3), ("r", 3, "b", 2));
+    let in_order = parse(&with_tasks(&[p, r, q])).unwrap();
+    let levels: Vec<(&str, usize)> = in_order
+        .tasks
+        .iter()
+        .map(|t| (t.name.as_str(), t.level))
+        .collect();
+    assert_eq!(levels, [("p", 2), ("r", 2), ("q", 3)]);
+    for order in [[q, p, r], [p, q, r], [q, r, p], [r, q, p]] {
+        let mut other = parse(&with_tasks(&order)).unwrap_or_else(|e| panic!("{order:?}: {e}"));
+        // The stack (its levels, each with its tasks in the order listed) is that of the same
+        // file with its tasks sorted by level; only the listing order of `tasks` (the summary's
+        // and the log's) follows the file.
+        let mut sorted = order;
+        sorted.sort_by_key(|t| t.1);
+        let mut expected = parse(&with_tasks(&sorted)).unwrap();
+        expected.tasks.sort_by(|a, b| a.name.cmp(&b.name));
+        other.tasks.sort_by(|a, b| a.name.cmp(&b.name));
+        assert_eq!(other, expected, "{order:?}");
+    }
+    // Written out of order, the tasks of one level keep their listed order: r before p here.
+    assert_ne!(
+        parse(&with_tasks(&[q, r, p])).unwrap().controller,
+        in_order.controller
+    );
+}
+
+#[test]
+fn a_skipped_task_level_is_refused_by_key_and_line_in_any_order() {
+    let at = |name, level| (name, level, "a", 1);
+    for tasks in [
+        [at("p", 3), ("q", 5, "a", 2), ("r", 3, "b", 1)],
+        [("q", 5, "a", 2), at("p", 3), ("r", 3, "b", 1)],
+        [at("p", 5), ("q", 6, "a", 2), ("r", 3, "b", 1)],
+    ] {
+        let text = with_tasks(&tasks);
+        let skipped = tasks.iter().position(|t| t.1 == 5).unwrap();
+        let line = format!("line {}", line_of(&text, "level = 5"));
+        assert_names(
+            &text,
+            &format!("tasks[{skipped}].level"),
+            &["no level skipped", "no task sits at level 4, got 5", &line],
+        );
+    }
+    // No level-3 task at all.
+    let text = with_tasks(&[at("p", 4), ("q", 4, "b", 1)]);
+    let line = format!("line {}", line_of(&text, "level = 4"));
+    assert_names(
+        &text,
+        "tasks[0].level",
+        &["no task sits at level 3, got 4", &line],
+    );
+    let text = with_tasks(&[at("p", 3), ("q", 2, "b", 1)]);
+    let line = format!("line {}", line_of(&text, "level = 2"));
+    assert_names(&text, "tasks[1].level", &["level 3 or below", &line]);
+}
