@@ -47,13 +47,55 @@ pub struct ClaimResult {
     pub checked: bool,
 }
 
-/// The value of `metric` (NaN, which no bound contains, for the margin of a joint without a limit).
+/// The value of `metric`; NaN, which no bound contains, for a value the run does not have (the
+/// margin of a joint without a limit, a physics figure of a run without physics, an arm or task
+/// another scenario of a `compare` lacks).
 fn value(summary: &Summary, metric: &Metric) -> f64 {
     summary.value(metric).unwrap_or(f64::NAN)
 }
 
+/// `a / b`, or why the quotient shows nothing: a claim on a ratio passes only on a finite ratio of
+/// two finite values over a non-zero denominator (`x / 0` would be `inf` and pass any lower bound;
+/// `0 / 0` is NaN), so that no claim holds without being shown.
+fn quotient(a: f64, b: f64) -> Result<f64, &'static str> {
+    if !a.is_finite() || !b.is_finite() {
+        Err("a value is missing, so there is no ratio to check")
+    } else if b == 0.0 {
+        Err("the denominator is 0, so there is no ratio to check")
+    } else {
+        let r = a / b;
+        if r.is_finite() {
+            Ok(r)
+        } else {
+            Err("the ratio overflows, so there is no ratio to check")
+        }
+    }
+}
+
+/// The row of a ratio `a / b`: `label(Some(r))` checked against `bounds`, or, when the ratio shows
+/// nothing, failed as `label(None)` and the reason (no `inf` or `NaN` is written).
+fn ratio_row(
+    expectation: &Expectation,
+    label: impl FnOnce(Option<&str>) -> String,
+    a: f64,
+    b: f64,
+    bounds: &Bounds,
+) -> ClaimResult {
+    match quotient(a, b) {
+        Ok(r) => bounded(expectation, label(Some(&short(r))), r, bounds),
+        Err(why) => ClaimResult {
+            expected: bounds.to_string(),
+            ..failed(expectation, format!("{}: {why}", label(None)))
+        },
+    }
+}
+
+/// A value as a row shows it. Every number of a summary is finite, so a non-finite `v` is a value
+/// the run does not have (see [`value`]): it reads `no value`, never `NaN` or `inf`.
 fn short(v: f64) -> String {
-    if v == 0.0 || !v.is_finite() {
+    if !v.is_finite() {
+        "no value".into()
+    } else if v == 0.0 {
         format!("{v}")
     } else if (1e-3..1e4).contains(&v.abs()) {
         format!("{v:.4}")
@@ -144,16 +186,18 @@ pub fn evaluate(
             bounds,
         } => {
             let (a, b) = (value(summary, numerator), value(summary, denominator));
-            let r = a / b;
-            bounded(
+            ratio_row(
                 expectation,
-                format!(
-                    "{numerator} / {denominator} = {} / {} = {}",
-                    short(a),
-                    short(b),
-                    short(r)
-                ),
-                r,
+                |r| {
+                    let quotient =
+                        format!("{numerator} / {denominator} = {} / {}", short(a), short(b));
+                    match r {
+                        Some(r) => format!("{quotient} = {r}"),
+                        None => quotient,
+                    }
+                },
+                a,
+                b,
                 bounds,
             )
         }
@@ -175,17 +219,22 @@ pub fn evaluate(
                 }
             };
             let (a, b) = (value(summary, metric), value(&other_summary, metric));
-            let r = a / b;
-            bounded(
+            ratio_row(
                 expectation,
-                format!(
-                    "{metric}: {} here, {} in {} (ratio {})",
-                    short(a),
-                    short(b),
-                    other_summary.scenario,
-                    short(r)
-                ),
-                r,
+                |r| {
+                    let values = format!(
+                        "{metric}: {} here, {} in {}",
+                        short(a),
+                        short(b),
+                        other_summary.scenario
+                    );
+                    match r {
+                        Some(r) => format!("{values} (ratio {r})"),
+                        None => values,
+                    }
+                },
+                a,
+                b,
                 bounds,
             )
         }

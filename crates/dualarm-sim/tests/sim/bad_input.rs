@@ -698,3 +698,85 @@ fn a_skipped_task_level_is_refused_by_key_and_line_in_any_order() {
     let line = format!("line {}", line_of(&text, "level = 2"));
     assert_names(&text, "tasks[1].level", &["level 3 or below", &line]);
 }
+
+// Defect: a `ratio` or `compare` claim over a denominator of 0 passed with `inf`
+// (`x / 0 = inf ≥ 1 → pass`); 0 / 0 failed as NaN. A ratio over 0 shows nothing: the claim fails
+// and its row says why, with no `inf` or `NaN` in it (nor in results.json, which holds the row).
+
+#[test]
+fn a_ratio_claim_over_a_zero_denominator_fails_and_says_why() {
+    use dualarm_sim::sim::claims::evaluate;
+    let claims = r#"
+[[expect]]
+id = "over_zero"
+paper = "A ratio over a count that is 0 in this run."
+check = "ratio"
+numerator = "max_path_error_m"
+denominator = "failed_steps"
+min = 1.0
+
+[[expect]]
+id = "zero_over_zero"
+paper = "0 / 0."
+check = "ratio"
+numerator = "failed_steps"
+denominator = "failed_steps"
+max = 1.0
+
+[[expect]]
+id = "same_as_other"
+paper = "This run against another whose value is 0."
+check = "compare"
+metric = "max_path_error_m"
+other = "OTHER"
+min_ratio = 1.0
+
+[[expect]]
+id = "missing_value"
+paper = "A physics figure of a run without physics."
+check = "ratio"
+numerator = "max_path_error_m"
+denominator = "max_internal_force_n"
+min = 0.0
+
+[[expect]]
+id = "shown"
+paper = "A ratio over a non-zero value still holds."
+check = "ratio"
+numerator = "max_path_error_m"
+denominator = "max_path_error_m"
+min = 0.999
+max = 1.001
+"#;
+    // The other run is the lookup's below; its file only has to exist.
+    let other_file = root().join("scenarios/paper/caseB_ideal.toml");
+    let claims = claims.replace("OTHER", &other_file.display().to_string());
+    let scenario = parse(&format!("{}\n{claims}", base())).unwrap_or_else(|e| panic!("{e}"));
+    let summary = run_summary(&scenario).unwrap();
+    assert_eq!(summary.failed_steps, 0);
+    assert!(summary.max_path_error_m > 0.0);
+    let mut other = summary.clone();
+    other.max_path_error_m = 0.0;
+    let mut lookup = |_: &_| Ok(other.clone());
+    let mut row = |id: &str| {
+        let e = scenario.expectations.iter().find(|e| e.id == id).unwrap();
+        evaluate(e, &scenario.path, &summary, &mut lookup)
+    };
+    for (id, why) in [
+        ("over_zero", "the denominator is 0"),
+        ("zero_over_zero", "the denominator is 0"),
+        ("same_as_other", "the denominator is 0"),
+        ("missing_value", "a value is missing"),
+    ] {
+        let r = row(id);
+        assert!(r.checked && !r.passed, "{id}: {r:?}");
+        assert!(r.measured.contains(why), "{id}: {}", r.measured);
+        for bad in ["inf", "NaN", "null"] {
+            assert!(!r.measured.contains(bad), "{id}: {}", r.measured);
+        }
+        assert!(!r.expected.is_empty(), "{id}: the bound is still shown");
+    }
+    let r = row("shown");
+    assert!(r.checked && r.passed, "{r:?}");
+    assert!(r.measured.ends_with("= 1.0000"), "{}", r.measured);
+}
