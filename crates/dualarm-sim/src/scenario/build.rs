@@ -238,16 +238,92 @@ pub(crate) fn build(file: ScenarioFile, path: &Path, options: &LoadOptions) -> R
         }
     }
 
-    // Initial configuration: the master first, then each held arm (possibly from its desired
-    // relative pose).
+    // Initial configuration: the given joints of every arm first, each checked against its ranges
+    // before any inverse kinematics starts from it; then the master's solved from its initial
+    // tool, then each held arm's (from its initial tool or its desired relative pose to the
+    // master's tool), each solution checked as it comes.
+    let check_start = |i: usize, q: &[f64], start: &StartSource| -> Result<()> {
+        let name = &names[i];
+        let upper = name.to_uppercase();
+        let arm = &rig.arms()[i];
+        for (j, (&qj, joint)) in q.iter().zip(arm.model.joints()).enumerate() {
+            let range = &joint.range;
+            let beyond = if !range.contains(qj) {
+                format!(
+                    "outside the model's range [{}, {}] of joint '{}'",
+                    range.lower, range.upper, joint.name
+                )
+            } else {
+                match &controller.joint_limits[rig.offset(i) + j] {
+                    Some(limit) if qj < limit.lower || qj > limit.upper => format!(
+                        "beyond its joint limit [{}, {}] (arms.{name}.joint_limits)",
+                        limit.lower, limit.upper
+                    ),
+                    _ => continue,
+                }
+            };
+            let q_name = format!("q_{upper}{}", j + 1);
+            return Err(match start {
+                StartSource::Given => b.invalid(
+                    format!("arms.{name}.initial_joints[{j}]"),
+                    format!("initial {q_name} = {qj} lies {beyond}"),
+                ),
+                StartSource::Solved {
+                    target_key,
+                    seeded: true,
+                } => b.invalid(
+                    format!("arms.{name}.ik_seed"),
+                    format!(
+                        "the inverse kinematics of {target_key} from this ik_seed gives initial \
+                         {q_name} = {qj}, {beyond} (the solve does not keep to the ranges): \
+                         try another ik_seed, nearer a solution inside them, or give initial_joints"
+                    ),
+                ),
+                StartSource::Solved {
+                    target_key,
+                    seeded: false,
+                } => b.invalid(
+                    target_key.clone(),
+                    format!(
+                        "the inverse kinematics of this pose from the default ik_seed (the middle \
+                         of each finite range) gives initial {q_name} = {qj}, {beyond} \
+                         (the solve does not keep to the ranges): give arms.{name}.ik_seed, near \
+                         a solution inside them, or initial_joints"
+                    ),
+                ),
+            });
+        }
+        Ok(())
+    };
     let mut initial: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
+    for (i, name) in names.iter().enumerate() {
+        if files[i].initial_joints.is_some() {
+            initial[i] = b.initial_joints(
+                files[i],
+                &rig.arms()[i],
+                &format!("arms.{name}"),
+                Components::ALL,
+            )?;
+            check_start(i, &initial[i], &StartSource::Given)?;
+        }
+    }
     let master_arm = &rig.arms()[master];
-    initial[master] = b.initial_joints(
-        files[master],
-        master_arm,
-        &format!("arms.{master_name}"),
-        Components::ALL,
-    )?;
+    if files[master].initial_joints.is_none() {
+        initial[master] = b.initial_joints(
+            files[master],
+            master_arm,
+            &format!("arms.{master_name}"),
+            Components::ALL,
+        )?;
+        check_start(
+            master,
+            &initial[master],
+            &StartSource::Solved {
+                target_key: format!("arms.{master_name}.initial_tool"),
+                seeded: files[master].ik_seed.is_some(),
+            },
+        )?;
+    }
     let world_from_master_tool = {
         let mut data = KinematicsData::new(&master_arm.model);
         data.update(&master_arm.model, &initial[master])
@@ -274,9 +350,13 @@ pub(crate) fn build(file: ScenarioFile, path: &Path, options: &LoadOptions) -> R
             (None, Some(p)) => Some(b.pose(Some(p), "relative.pose")?),
             (None, None) => None,
         };
+        if files[i].initial_joints.is_some() {
+            continue;
+        }
         let arm_key = format!("arms.{}", names[i]);
         let arm = &rig.arms()[i];
-        initial[i] = if files[i].initial_joints.is_none() && files[i].initial_tool.is_none() {
+        let seeded = files[i].ik_seed.is_some();
+        let (q, target_key) = if files[i].initial_tool.is_none() {
             let Some(relative) = desired_relative[i] else {
                 return Err(b.invalid(
                     arm_key,
@@ -294,7 +374,7 @@ pub(crate) fn build(file: ScenarioFile, path: &Path, options: &LoadOptions) -> R
             } else {
                 "relative.pose".to_string()
             };
-            b.solve_ik(
+            let q = b.solve_ik(
                 arm,
                 &target,
                 world_from_master_tool.rotation.matrix(),
@@ -302,42 +382,14 @@ pub(crate) fn build(file: ScenarioFile, path: &Path, options: &LoadOptions) -> R
                 files[i].ik_seed.as_deref(),
                 &arm_key,
                 &target_key,
-            )?
+            )?;
+            (q, target_key)
         } else {
-            b.initial_joints(files[i], arm, &arm_key, Components::ALL)?
+            let q = b.initial_joints(files[i], arm, &arm_key, Components::ALL)?;
+            (q, format!("{arm_key}.initial_tool"))
         };
-    }
-    for (i, q) in initial.iter().enumerate() {
-        let arm = &rig.arms()[i];
-        let key = format!("arms.{}", names[i]);
-        let upper = names[i].to_uppercase();
-        for (j, (&qj, joint)) in q.iter().zip(arm.model.joints()).enumerate() {
-            if !joint.range.contains(qj) {
-                return Err(b.invalid(
-                    key,
-                    format!(
-                        "initial q_{upper}{} = {qj} lies outside the model's range [{}, {}] of joint '{}'",
-                        j + 1,
-                        joint.range.lower,
-                        joint.range.upper,
-                        joint.name
-                    ),
-                ));
-            }
-            if let Some(limit) = &controller.joint_limits[rig.offset(i) + j] {
-                if qj < limit.lower || qj > limit.upper {
-                    return Err(b.invalid(
-                        key,
-                        format!(
-                            "initial q_{upper}{} = {qj} lies beyond its joint limit [{}, {}]",
-                            j + 1,
-                            limit.lower,
-                            limit.upper
-                        ),
-                    ));
-                }
-            }
-        }
+        check_start(i, &q, &StartSource::Solved { target_key, seeded })?;
+        initial[i] = q;
     }
     let initial_joints: Vec<f64> = initial.concat();
     let mut start = RigData::new(&rig);
@@ -414,6 +466,21 @@ struct Names<'a> {
     tasks: &'a [ExtraTask],
     /// The number of priority levels.
     levels: usize,
+}
+
+/// Where an arm's initial joints come from, for the messages of a start outside its ranges.
+enum StartSource {
+    /// `arms.X.initial_joints`, as written.
+    Given,
+    /// Inverse kinematics of the pose at `target_key` (`arms.X.initial_tool`,
+    /// `arms.X.relative_pose` or `relative.pose`), from `arms.X.ik_seed` when `seeded`, else from
+    /// the default seed.
+    Solved {
+        /// The key of the pose solved for.
+        target_key: String,
+        /// Whether the file gives `ik_seed`.
+        seeded: bool,
+    },
 }
 
 struct Builder<'p> {
@@ -882,7 +949,26 @@ impl Builder<'_> {
     ) -> Result<Vec<f64>> {
         let n = arm.model.dof();
         let seed = match seed {
-            Some(s) => self.joint_vector(s, n, &format!("{arm_key}.ik_seed"), &arm.model)?,
+            Some(s) => {
+                let key = format!("{arm_key}.ik_seed");
+                let seed = self.joint_vector(s, n, &key, &arm.model)?;
+                // A seed picks the solution near it; one outside a joint's range leads the solve
+                // to a start outside it (which would then be blamed on the solution).
+                for (j, (&v, joint)) in seed.iter().zip(arm.model.joints()).enumerate() {
+                    if !joint.range.contains(v) {
+                        return Err(self.invalid(
+                            format!("{key}[{j}]"),
+                            format!(
+                                "the seed {v} lies outside the model's range [{}, {}] of joint \
+                                 '{}': a seed is a start of the inverse kinematics inside the \
+                                 ranges, near the solution wanted",
+                                joint.range.lower, joint.range.upper, joint.name
+                            ),
+                        ));
+                    }
+                }
+                seed
+            }
             None => Self::default_seed(&arm.model),
         };
         ik::solve(&arm.model, &arm.world_from_base, target, frame, rows, &seed).map_err(|f| {

@@ -780,3 +780,118 @@ max = 1.001
     assert!(r.checked && r.passed, "{r:?}");
     assert!(r.measured.ends_with("= 1.0000"), "{}", r.measured);
 }
+
+/// `scenarios/stack/two_lwr_b_orientation.toml` with its model paths made absolute, arm A's start
+/// (its `initial_tool` and `ik_seed` lines) replaced by `a_start`, B's `ik_seed` line by `b_seed`.
+fn two_lwr(a_start: &str, b_seed: &str) -> String {
+    let text = std::fs::read_to_string(root().join("scenarios/stack/two_lwr_b_orientation.toml"))
+        .unwrap()
+        .replace(
+            "../../models/",
+            &format!("{}/", root().join("models").display()),
+        );
+    let seed = "ik_seed = [0.0, -0.5, 0.0, 1.5, 0.0, 0.5, 0.0]\n";
+    let a = "initial_tool = { xyz = [0.40, 0.0, 0.6], rpy = [0.0, 1.5707963267948966, 0.0] }\n";
+    let (head, b) = text.split_at(text.find("[arms.b]").unwrap());
+    assert!(head.contains(&format!("{a}{seed}")) && b.contains(seed));
+    format!(
+        "{}{}",
+        head.replacen(&format!("{a}{seed}"), a_start, 1),
+        b.replacen(seed, b_seed, 1)
+    )
+}
+
+// Defect: an out-of-range `initial_joints` of the master was checked only after every arm's start
+// was solved, so a held arm's inverse kinematics from that start failed first and the error named
+// `arms.b.relative_pose`, not the joint given.
+
+#[test]
+fn given_initial_joints_are_checked_before_inverse_kinematics_starts_from_them() {
+    let seed = "ik_seed = [0.0, -0.5, 0.0, 1.5, 0.0, 0.5, 0.0]\n";
+    let text = two_lwr(
+        "initial_joints = [3.0, -0.5, 0.0, 1.5, 0.0, 0.5, 0.0]\n",
+        seed,
+    );
+    let line = format!("line {}", line_of(&text, "initial_joints = [3.0"));
+    assert_names(
+        &text,
+        "arms.a.initial_joints[0]",
+        &["initial q_A1 = 3 lies outside the model's range", &line],
+    );
+    // A held arm's given joints, beyond their joint limit, before the other's inverse kinematics.
+    let text = base()
+        .replace(
+            "initial_joints = [0.4, -1.0, 0.3]",
+            "initial_joints = [-0.8, -1.0, 0.3]",
+        )
+        .replace(
+            "initial_joints = [0.3, 1.2, -0.6]",
+            "initial_tool = { xyz = [9.0, 0.0, 0.0] }",
+        );
+    let line = format!("line {}", line_of(&text, "initial_joints = [-0.8"));
+    assert_names(
+        &text,
+        "arms.b.initial_joints[0]",
+        &[
+            "initial q_B1 = -0.8 lies beyond its joint limit [-0.7, 3.14]",
+            &line,
+        ],
+    );
+}
+
+// Defect: a start solved by inverse kinematics outside a joint's range was reported as
+// "initial q_B4 = 2.519… lies outside the model's range", as if the file had given it; an
+// `ik_seed` outside a range was not named at all (its solution was blamed instead).
+
+#[test]
+fn a_solved_start_outside_the_ranges_names_the_inverse_kinematics_and_its_seed() {
+    let seed = "ik_seed = [0.0, -0.5, 0.0, 1.5, 0.0, 0.5, 0.0]\n";
+    let text = two_lwr(
+        "initial_joints = [0.0, -0.5, 0.0, 1.5, 0.0, 0.5, 0.0]\n",
+        seed,
+    );
+    let b_at = text.find("[arms.b]").unwrap();
+    let line = format!(
+        "line {}",
+        line_of(&text, "[arms.b]") - 1 + line_of(&text[b_at..], "ik_seed")
+    );
+    assert_names(
+        &text,
+        "arms.b.ik_seed",
+        &[
+            "inverse kinematics of arms.b.relative_pose from this ik_seed",
+            "initial q_B4 = 2.519",
+            "outside the model's range",
+            "try another ik_seed",
+            &line,
+        ],
+    );
+    // Without a seed: the pose's key, and the advice to give one.
+    let text = two_lwr(
+        "initial_joints = [0.0, -0.5, 0.0, 1.5, 0.0, 0.5, 0.0]\n",
+        "",
+    );
+    let line = format!("line {}", line_of(&text, "relative_pose = "));
+    assert_names(
+        &text,
+        "arms.b.relative_pose",
+        &[
+            "inverse kinematics of this pose from the default ik_seed",
+            "initial q_B4 = 2.519",
+            "give arms.b.ik_seed",
+            &line,
+        ],
+    );
+    // A seed outside a range is named as the seed.
+    let text = two_lwr(
+        "initial_tool = { xyz = [0.40, 0.0, 0.6], rpy = [0.0, 1.5707963267948966, 0.0] }\n\
+         ik_seed = [3.5, -0.5, 0.0, 1.5, 0.0, 0.5, 0.0]\n",
+        seed,
+    );
+    let line = format!("line {}", line_of(&text, "ik_seed = [3.5"));
+    assert_names(
+        &text,
+        "arms.a.ik_seed[0]",
+        &["the seed 3.5 lies outside the model's range", &line],
+    );
+}

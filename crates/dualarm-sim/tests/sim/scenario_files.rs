@@ -298,7 +298,11 @@ band = 0.2",
         "initial_joints = [0.3, 1.2, -0.6]",
         "initial_joints = [0.3, -1.8, -0.6]",
     );
-    assert_names(&text, "arms.a", &["beyond its joint limit"]);
+    assert_names(
+        &text,
+        "arms.a.initial_joints[1]",
+        &["initial q_A2 = -1.8 lies beyond its joint limit"],
+    );
     let text = base().replace("gain = 20.0\n[arms.b]", "gain = \"high\"\n[arms.b]");
     assert_names(&text, "arms.a.joint_limits[0].gain", &["line"]);
 }
