@@ -20,7 +20,7 @@ use dualarm::controller::{
 use dualarm::kinematics::{Arm, KinematicsData, Rig, RigData};
 use dualarm::linalg::{HierarchyForm, InverseMethod};
 use dualarm::model::dh::XyzRpy;
-use dualarm::model::{load_model, ChainSelection, SerialChain};
+use dualarm::model::{load_model, ChainSelection, ModelError, SerialChain};
 use dualarm::spatial::{unit_vector, Component, Components, OrientationError, Pose};
 
 type Result<T> = std::result::Result<T, ScenarioError>;
@@ -623,11 +623,34 @@ impl Builder<'_> {
             base_link: arm.base_link.clone(),
             tip_link: arm.tip_link.clone(),
         };
-        load_model(&file, &selection).map_err(|source| ScenarioError::Model {
-            path: self.path.to_path_buf(),
-            key: format!("{key}.model"),
-            line: None,
-            source: Box::new(source),
+        load_model(&file, &selection).map_err(|source| {
+            // An error of the chain's selection is the selecting key's: a link the URDF does not
+            // have, or a link given for a DH table (which is one chain); the rest the model's.
+            let link_key = match &source {
+                ModelError::UnknownLink { link, .. } => {
+                    if arm.base_link.as_ref() == Some(link) {
+                        Some("base_link")
+                    } else if arm.tip_link.as_ref() == Some(link) {
+                        Some("tip_link")
+                    } else {
+                        None
+                    }
+                }
+                ModelError::Selection { .. } if file.extension().is_some_and(|e| e == "toml") => {
+                    if arm.base_link.is_some() {
+                        Some("base_link")
+                    } else {
+                        Some("tip_link")
+                    }
+                }
+                _ => None,
+            };
+            ScenarioError::Model {
+                path: self.path.to_path_buf(),
+                key: format!("{key}.{}", link_key.unwrap_or("model")),
+                line: None,
+                source: Box::new(source),
+            }
         })
     }
 

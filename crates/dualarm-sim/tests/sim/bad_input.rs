@@ -895,3 +895,29 @@ fn a_solved_start_outside_the_ranges_names_the_inverse_kinematics_and_its_seed()
         &["the seed 3.5 lies outside the model's range", &line],
     );
 }
+
+// Defect: `base_link` or `tip_link` on a DH model was blamed on `arms.X.model` and its line.
+
+#[test]
+fn links_on_a_dh_model_are_named_by_their_own_key_and_line() {
+    for key in ["base_link", "tip_link"] {
+        let text = base().replacen(
+            "initial_joints = [0.3, 1.2, -0.6]",
+            &format!("initial_joints = [0.3, 1.2, -0.6]\n{key} = \"x\""),
+            1,
+        );
+        let line = format!("(line {})", line_of(&text, &format!("{key} = ")));
+        assert_names(
+            &text,
+            &format!("arms.a.{key}"),
+            &["base and tip links are for URDF files", &line],
+        );
+        // A link the URDF does not have: the same key.
+        let text = text.replacen("planar3r.toml", "planar3r.urdf", 1);
+        assert_names(
+            &text,
+            &format!("arms.a.{key}"),
+            &["unknown link 'x'", &line],
+        );
+    }
+}
