@@ -18,7 +18,8 @@ pub struct RunArgs {
     /// Output directory for log.csv and summary.json (created if missing; replaced as a whole).
     #[arg(long)]
     out: PathBuf,
-    /// Overwrite a directory that holds another run.
+    /// Overwrite a directory that holds another run (its log, summary and figures; never
+    /// other files).
     #[arg(long)]
     force: bool,
     #[command(flatten)]
@@ -68,7 +69,7 @@ pub fn output_error(error: OutputError) -> anyhow::Error {
         OutputError::NoName { .. } => ": e.g. --out out/run",
         OutputError::HoldsARun { .. } => "; choose another --out for reproduce",
         OutputError::HoldsForeignFiles { .. } => {
-            ", so choose another --out (an absent or empty directory)"
+            ": move them out of it, or choose another --out (an absent or empty directory)"
         }
         OutputError::HoldsAnotherRun { .. } => {
             "; choose another --out or pass --force to overwrite it"

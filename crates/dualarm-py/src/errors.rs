@@ -53,7 +53,7 @@ create_exception!(
     OutputError,
     Error,
     "An output directory that cannot be replaced by the run (it holds another run, or files that \
-     dualarm did not write, or is a file), or a file of the run that cannot be written."
+     are not part of a run, or is a file), or a file of the run that cannot be written."
 );
 
 /// An exception of type `T` with `message` and the attributes `path` and `key`.
@@ -122,7 +122,9 @@ pub fn output_error(error: &LibOutputError) -> PyErr {
             message.push_str("; choose another `out` or pass `force=True` to overwrite it");
         }
         LibOutputError::HoldsForeignFiles { .. } => {
-            message.push_str(", so choose another `out` (an absent or empty directory)");
+            message.push_str(
+                ": move them out of it, or choose another `out` (an absent or empty directory)",
+            );
         }
         // Reproduce directories are the CLI's only.
         LibOutputError::HoldsARun { .. } | LibOutputError::NotADirectory { .. } => {}

@@ -41,8 +41,9 @@ fn run(path: &Path, out: Option<&Path>, force: bool) -> Result<Summary, RunError
 ///         `summary.json`, written beside it (`.NAME.dualarm-PID.tmp`), flushed to disk and put in
 ///         its place when complete, so that `out` is the old run or the new one, never a mix, even
 ///         if the process is killed. The directory is replaced as a whole: it must be absent, empty
-///         or hold only a run (`log.csv`, `summary.json`, `figures/`). Default: write nothing.
-///     force: overwrite a directory that holds another run.
+///         or hold only a run (`log.csv`, `summary.json`, its figures: `figures/` or those
+///         `dualarm plot` writes beside the log). Default: write nothing.
+///     force: overwrite a directory that holds another run (or the figures of one).
 ///
 /// Returns:
 ///     dict: the summary, e.g. `max_relative_position_error_m` (m),
@@ -53,8 +54,8 @@ fn run(path: &Path, out: Option<&Path>, force: bool) -> Result<Summary, RunError
 /// Raises:
 ///     dualarm.ScenarioError: the scenario (or a model it names) cannot be read or validated; the
 ///         message names the file and the key path, as do the `path` and `key` attributes.
-///     dualarm.OutputError: `out` holds another run (and not `force`), holds files that dualarm
-///         did not write, is a file, has no name of its own (`.`), or cannot be written; the
+///     dualarm.OutputError: `out` holds another run (and not `force`), holds files that are not
+///         part of a run, is a file, has no name of its own (`.`), or cannot be written; the
 ///         message and the `path` attribute name it.
 ///     dualarm.ScenarioError: also when the run diverges, or its summary would hold a number that
 ///         is not finite (then nothing is written).

@@ -114,7 +114,7 @@ def test_out_is_replaced_whole_and_never_over_files_dualarm_did_not_write(tmp_pa
     mine = tmp_path / "mine"
     mine.mkdir()
     (mine / "notes.txt").write_text("mine")
-    with pytest.raises(dualarm.OutputError, match="did not write \\(notes.txt\\)") as e:
+    with pytest.raises(dualarm.OutputError, match="not part of a run \\(notes.txt\\)") as e:
         dualarm.run_scenario(scenario, out=mine, force=True)
     assert e.value.path == str(mine) and "choose another `out`" in str(e.value)
     assert sorted(p.name for p in mine.iterdir()) == ["notes.txt"]

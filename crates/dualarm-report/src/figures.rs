@@ -993,6 +993,24 @@ mod tests {
         assert_eq!(critical_spans(&log), vec![(1.0, 3.0), (4.0, 4.0)]);
     }
 
+    /// `dualarm run --force` replaces the figure files `dualarm plot DIR --out DIR` writes beside
+    /// a run's log because they are named in `FIGURE_STEMS`: every figure of a run must be there
+    /// (the report's comparisons are drawn inline only, never as files).
+    #[test]
+    fn every_figure_of_a_run_is_a_figure_file_of_the_output_directories() {
+        use dualarm_sim::sim::output::FIGURE_STEMS;
+        let mut stems: Vec<&str> = [include_str!("figures.rs"), include_str!("arms.rs")]
+            .iter()
+            .flat_map(|source| source.split("stem: \"").skip(1))
+            .filter_map(|rest| rest.split_once("\".into()").map(|(stem, _)| stem))
+            .filter(|stem| *stem != "smooth_binary_velocities")
+            .collect();
+        stems.sort_unstable();
+        let mut known = FIGURE_STEMS.to_vec();
+        known.sort_unstable();
+        assert_eq!(stems, known);
+    }
+
     #[test]
     fn units_scale_to_the_values() {
         assert_eq!(scaled_unit(0.015, "m"), (1e3, "mm".into()));

@@ -156,6 +156,74 @@ fn run_refuses_to_overwrite_another_run_unless_forced() {
     assert_eq!(o.status.code(), Some(1));
 }
 
+/// A regression: `dualarm run --force` refused a run directory holding the figures that
+/// `dualarm plot DIR --out DIR` had written into it, saying that dualarm did not write them.
+#[test]
+fn run_force_replaces_a_run_with_the_figures_plot_wrote_beside_its_log() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("s.toml"), small_scenario("")).unwrap();
+    assert!(dualarm(&["run", "s.toml", "--out", "out"], dir.path())
+        .status
+        .success());
+    let o = dualarm(&["plot", "out", "--out", "out"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(dir.path().join("out/fig9_errors.png").is_file());
+    // Without --force: another run, named by its log and summary.
+    let o = dualarm(&["run", "s.toml", "--out", "out"], dir.path());
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains(
+            "holds another run (log.csv, summary.json); choose another --out or \
+             pass --force"
+        ),
+        "{}",
+        stderr(&o)
+    );
+    // With --force: the run and its figures are replaced by the new run.
+    let o = dualarm(&["run", "s.toml", "--out", "out", "--force"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mut names: Vec<String> = std::fs::read_dir(dir.path().join("out"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["log.csv", "summary.json"]);
+
+    // Figures written into a directory of their own are replaced only with --force.
+    let o = dualarm(&["plot", "out", "--out", "figs"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = dualarm(&["run", "s.toml", "--out", "figs"], dir.path());
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("holds another run (fig10_joint_limits.png, "),
+        "{}",
+        stderr(&o)
+    );
+    assert!(dir.path().join("figs/fig9_errors.svg").is_file());
+
+    // A report in a run directory (older versions of `dualarm plot --report` wrote one there) is
+    // not part of the run: the message says so and what to do, and nothing is touched.
+    std::fs::write(dir.path().join("out/report.html"), "<html></html>").unwrap();
+    let before = std::fs::read(dir.path().join("out/log.csv")).unwrap();
+    let o = dualarm(&["run", "s.toml", "--out", "out", "--force"], dir.path());
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).starts_with(
+            "error: output directory out holds files that are not part of a run (report.html); \
+             it is replaced as a whole, which would delete them: move them out of it, or choose \
+             another --out"
+        ),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!stderr(&o).contains("did not write"), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read(dir.path().join("out/log.csv")).unwrap(),
+        before
+    );
+    assert!(dir.path().join("out/report.html").is_file());
+}
+
 /// The library refuses what it cannot replace (dualarm_sim::sim::output); the CLI says which flag
 /// gets past it.
 #[test]
@@ -177,8 +245,9 @@ fn outputs_that_cannot_be_replaced_are_refused_naming_them_and_the_flag() {
         ),
         (
             &["run", "s.toml", "--out", "mine", "--force"][..],
-            "error: output directory mine holds files that dualarm did not write (notes.txt); it \
-             is replaced as a whole, so choose another --out (an absent or empty directory)\n",
+            "error: output directory mine holds files that are not part of a run (notes.txt); it \
+             is replaced as a whole, which would delete them: move them out of it, or choose \
+             another --out (an absent or empty directory)\n",
         ),
         (
             &["reproduce", "--scenarios", "sc", "--out", "run"][..],

@@ -52,7 +52,7 @@ class ConfigError(Error):
 
 class OutputError(Error):
     """An output directory that cannot be replaced by the run (it holds another run, or files that
-    dualarm did not write, or is a file), or a file of the run that cannot be written."""
+    are not part of a run, or is a file), or a file of the run that cannot be written."""
 
 class Kinematics:
     """The tool pose and geometric Jacobian of one arm at one configuration, in its base frame."""

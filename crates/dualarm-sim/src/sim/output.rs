@@ -16,7 +16,9 @@
 //!
 //! A target is only ever replaced when it holds nothing but outputs of the same [`Kind`]: an
 //! existing directory with other files in it is refused, so that an output path of `.` or of a
-//! user's folder cannot delete the user's files.
+//! user's folder cannot delete the user's files. A run's figures (`figures/`, or the files of
+//! [`FIGURE_STEMS`] that `dualarm plot DIR --out DIR` writes beside the log) are part of its
+//! output: replaced with it, and, like the run, only when forcing.
 //!
 //! Errors are [`OutputError`]s naming the path; their messages name no command-line flag, so that
 //! the CLI and the Python package can each add how to get past them (`--force`, `force=True`).
@@ -37,17 +39,49 @@ pub const SUMMARY_FILE: &str = "summary.json";
 /// The figures of a run in its directory (what `dualarm plot RUN_DIR` writes by default): they go
 /// with the run they describe when it is replaced.
 pub const FIGURES_DIR: &str = "figures";
+/// The figures `dualarm plot` draws of a run, by file stem; each is written as `<stem>.svg` and
+/// `<stem>.png`, into [`FIGURES_DIR`] or wherever `--out` says. Written straight into the run
+/// directory (`dualarm plot DIR --out DIR`) they are part of the run's output like
+/// [`FIGURES_DIR`]: they go with the run they describe when it is replaced.
+pub const FIGURE_STEMS: [&str; 8] = [
+    "fig2a_activation",
+    "fig3_arms",
+    "fig4_joint_space",
+    "fig5_cartesian_paths",
+    "fig6_joint_velocities",
+    "fig9_errors",
+    "fig10_joint_limits",
+    "internal_wrench",
+];
 /// The files of a reproduce directory besides its run directories.
 pub const RESULTS_FILES: [&str; 3] = ["results.md", "results.json", "report.html"];
+
+/// Whether `name` is the file of a figure of a run (`<stem>.svg` or `<stem>.png` for a stem of
+/// [`FIGURE_STEMS`]).
+pub fn is_figure_file(name: &str) -> bool {
+    name.strip_suffix(".svg")
+        .or_else(|| name.strip_suffix(".png"))
+        .is_some_and(|stem| FIGURE_STEMS.contains(&stem))
+}
 
 /// What a target directory holds, as far as replacing it is concerned.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Kind {
-    /// A run ([`run_into_dir`], `dualarm run`): [`LOG_FILE`], [`SUMMARY_FILE`] and perhaps
-    /// [`FIGURES_DIR`].
+    /// A run ([`run_into_dir`], `dualarm run`): [`LOG_FILE`], [`SUMMARY_FILE`] and perhaps its
+    /// figures ([`FIGURES_DIR`], or the files of [`FIGURE_STEMS`] beside the log).
     Run,
     /// `dualarm reproduce`: [`RESULTS_FILES`] and run directories.
     Reproduce,
+}
+
+/// `a run`, `a reproduce output`: what the messages say a target may hold.
+impl fmt::Display for Kind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Kind::Run => "a run",
+            Kind::Reproduce => "a reproduce output",
+        })
+    }
 }
 
 /// What a file-system call that failed was doing, as its message says it (`cannot create …`).
@@ -109,24 +143,30 @@ pub enum OutputError {
         /// The run's files found there.
         files: Vec<String>,
     },
-    /// The target holds entries that no output of its kind writes: replacing it would delete them.
+    /// The target holds entries that are no part of an output of its kind: replacing it would
+    /// delete them.
     #[error(
-        "output directory {} holds files that dualarm did not write ({}); it is replaced as a whole",
+        "output directory {} holds files that are not part of {kind} ({}); it is replaced as a \
+         whole, which would delete them",
         path.display(),
         files.join(", ")
     )]
     HoldsForeignFiles {
         /// The target.
         path: PathBuf,
+        /// What the target may hold.
+        kind: Kind,
         /// Those entries, sorted.
         files: Vec<String>,
     },
-    /// A [`Kind::Run`] target holds another run and overwriting was not allowed.
+    /// A [`Kind::Run`] target holds another run (or the figures of one) and overwriting was not
+    /// allowed.
     #[error("output directory {} holds another run ({})", path.display(), files.join(", "))]
     HoldsAnotherRun {
         /// The target.
         path: PathBuf,
-        /// The run's files found there.
+        /// The run's files found there: [`LOG_FILE`] and [`SUMMARY_FILE`] if there, else its
+        /// figures ([`FIGURES_DIR`], the files of [`FIGURE_STEMS`]), sorted.
         files: Vec<String>,
     },
     /// A file-system call failed.
@@ -175,7 +215,7 @@ pub struct Staging {
 
 impl Staging {
     /// Checks that `target` may be replaced (absent, empty, or holding only outputs of `kind`;
-    /// another run only with `force`), removes leftovers of killed commands beside it and creates
+    /// another run, or the figures of one, only with `force`), removes leftovers of killed commands beside it and creates
     /// the fresh sibling to write into (and the target's parents if missing).
     pub fn new(target: &Path, kind: Kind, force: bool) -> Result<Staging, OutputError> {
         let name = target
@@ -344,6 +384,29 @@ fn is_temporary(name: &str) -> bool {
     name.starts_with('.') && name.ends_with(".tmp")
 }
 
+/// Whether an entry of a run directory is part of the run: its log, its summary, its figures.
+fn is_run_entry(name: &str, is_dir: bool) -> bool {
+    if is_dir {
+        name == FIGURES_DIR
+    } else {
+        name == LOG_FILE || name == SUMMARY_FILE || is_figure_file(name)
+    }
+}
+
+/// The entries of `dir` that are part of a run ([`is_run_entry`]), sorted.
+fn run_entries(dir: &Path) -> Result<Vec<String>, OutputError> {
+    let mut found = Vec::new();
+    for entry in fs::read_dir(dir).map_err(io_error(Operation::List, dir))? {
+        let entry = entry.map_err(io_error(Operation::List, dir))?;
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if is_run_entry(&name, entry.file_type().is_ok_and(|t| t.is_dir())) {
+            found.push(name);
+        }
+    }
+    found.sort();
+    Ok(found)
+}
+
 /// The entries of `dir` that an output of `kind` does not write, sorted.
 fn foreign_entries(dir: &Path, kind: Kind) -> Result<Vec<String>, OutputError> {
     let mut foreign = Vec::new();
@@ -353,10 +416,7 @@ fn foreign_entries(dir: &Path, kind: Kind) -> Result<Vec<String>, OutputError> {
         let is_dir = entry.file_type().is_ok_and(|t| t.is_dir());
         let ours = is_temporary(&name)
             || match kind {
-                Kind::Run => {
-                    (!is_dir && (name == LOG_FILE || name == SUMMARY_FILE))
-                        || (is_dir && name == FIGURES_DIR)
-                }
+                Kind::Run => is_run_entry(&name, is_dir),
                 Kind::Reproduce => {
                     (!is_dir && RESULTS_FILES.contains(&name.as_str()))
                         || (is_dir && foreign_entries(&entry.path(), Kind::Run)?.is_empty())
@@ -393,14 +453,24 @@ fn check_target(target: &Path, kind: Kind, force: bool) -> Result<(), OutputErro
     if !foreign.is_empty() {
         return Err(OutputError::HoldsForeignFiles {
             path: path(),
+            kind,
             files: foreign,
         });
     }
-    if kind == Kind::Run && !existing.is_empty() && !force {
-        return Err(OutputError::HoldsAnotherRun {
-            path: path(),
-            files: existing,
-        });
+    if kind == Kind::Run && !force {
+        // A run, or only the figures of one (`dualarm plot RUN --out DIR`): both are replaced
+        // only when forced. The message names the log and the summary if there, else what is.
+        let files = if existing.is_empty() {
+            run_entries(target)?
+        } else {
+            existing
+        };
+        if !files.is_empty() {
+            return Err(OutputError::HoldsAnotherRun {
+                path: path(),
+                files,
+            });
+        }
     }
     Ok(())
 }
@@ -597,6 +667,64 @@ mod tests {
         write_file(&out.join("case1/extra.csv"), b"").unwrap();
         let e = Staging::new(&out, Kind::Reproduce, false).err().unwrap();
         assert!(e.to_string().contains("case1"), "{e}");
+    }
+
+    /// A regression: `dualarm run --force` refused a run directory holding the figures that
+    /// `dualarm plot DIR --out DIR` wrote into it, saying that dualarm did not write them.
+    #[test]
+    fn a_run_s_figures_beside_its_log_go_with_it_only_when_forced() {
+        let root = tempfile::tempdir().unwrap();
+        let target = root.path().join("out");
+        fs::create_dir_all(target.join(FIGURES_DIR)).unwrap();
+        for name in [LOG_FILE, SUMMARY_FILE, "fig9_errors.svg", "fig9_errors.png"] {
+            write_file(&target.join(name), b"old").unwrap();
+        }
+        let e = Staging::new(&target, Kind::Run, false).err().unwrap();
+        assert!(
+            matches!(&e, OutputError::HoldsAnotherRun { files, .. } if files == &[LOG_FILE, SUMMARY_FILE]),
+            "{e}"
+        );
+        let staging = Staging::new(&target, Kind::Run, true).unwrap();
+        write_file(&staging.path().join(LOG_FILE), b"new").unwrap();
+        staging.commit().unwrap();
+        assert_eq!(names(&target), [LOG_FILE]);
+
+        // Figures alone (`dualarm plot RUN --out DIR`) are a run's output too: replaced only when
+        // forced, never silently.
+        let figures = root.path().join("figs");
+        fs::create_dir(&figures).unwrap();
+        for stem in FIGURE_STEMS {
+            write_file(&figures.join(format!("{stem}.svg")), b"").unwrap();
+            write_file(&figures.join(format!("{stem}.png")), b"").unwrap();
+        }
+        let e = Staging::new(&figures, Kind::Run, false).err().unwrap();
+        assert!(
+            matches!(&e, OutputError::HoldsAnotherRun { files, .. } if files.len() == 16),
+            "{e}"
+        );
+        assert!(e.to_string().contains("fig10_joint_limits.png"), "{e}");
+        assert!(Staging::new(&figures, Kind::Run, true).is_ok());
+
+        // A report, or a file merely named like a figure, is not part of a run: refused even when
+        // forced, and the message says what it is not part of.
+        for name in ["report.html", "fig9_errors.pdf", "fig11.svg"] {
+            let dir = root.path().join(format!("with-{name}"));
+            fs::create_dir(&dir).unwrap();
+            write_file(&dir.join(LOG_FILE), b"").unwrap();
+            write_file(&dir.join(name), b"").unwrap();
+            let e = Staging::new(&dir, Kind::Run, true).err().unwrap();
+            assert!(
+                matches!(&e, OutputError::HoldsForeignFiles { kind: Kind::Run, files, .. } if files == &[name]),
+                "{e}"
+            );
+            let message = e.to_string();
+            assert!(
+                message.contains(&format!("holds files that are not part of a run ({name})"))
+                    && message.contains("would delete them")
+                    && !message.contains("did not write"),
+                "{message}"
+            );
+        }
     }
 
     #[test]
