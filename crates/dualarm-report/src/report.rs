@@ -14,6 +14,9 @@
 //! * else `results.md`, embedded as preformatted text;
 //! * every sub-directory holding a `log.csv`: a case, named by the directory, with its
 //!   `summary.json`.
+//!
+//! A directory with neither results file, or without a case, is not a reproduce output (a plain
+//! run directory, say): an error, and no report is written.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -96,7 +99,6 @@ impl ResultRow {
 enum Results {
     Table(Vec<ResultRow>),
     Markdown(String),
-    Missing,
 }
 
 /// `results.json` as `dualarm reproduce` writes it; the error names `path`, the key path of the
@@ -129,7 +131,19 @@ impl Results {
                 .with_context(|| format!("cannot read {}", md.display()))?;
             return Ok(Results::Markdown(text));
         }
-        Ok(Results::Missing)
+        let hint = if out_dir.join("log.csv").is_file() {
+            format!(
+                "; it is a run directory, whose figures `dualarm plot {}` draws",
+                out_dir.display()
+            )
+        } else {
+            String::new()
+        };
+        bail!(
+            "{}: not a `dualarm reproduce` output: it has no results.json or results.md (the \
+             report is drawn from a `dualarm reproduce --out DIR` directory){hint}",
+            out_dir.display()
+        )
     }
 }
 
@@ -266,7 +280,9 @@ const CONTINUITY_KEYS: [(&str, &str); 4] = [
     ("max_path_error_m", "largest path error of arm A (m)"),
 ];
 
-/// Writes `out_dir/report.html` from a `dualarm reproduce` directory (see the module doc).
+/// Writes `out_dir/report.html` from a `dualarm reproduce` directory (see the module doc). A
+/// directory without `results.json` or `results.md`, or without a run directory, is not one: an
+/// error, and nothing is written.
 pub fn write_report(out_dir: &Path) -> Result<()> {
     write_report_as(out_dir, out_dir)
 }
@@ -279,8 +295,16 @@ pub fn write_report_as(out_dir: &Path, shown: &Path) -> Result<()> {
         bail!("{}: no such directory", out_dir.display());
     }
     let results = Results::read(out_dir)?;
+    let dirs = case_dirs(out_dir)?;
+    if dirs.is_empty() {
+        bail!(
+            "{}: not a `dualarm reproduce` output: it has no run directory (a sub-directory with \
+             log.csv; reproduce writes one per case)",
+            out_dir.display()
+        );
+    }
     let mut cases = Vec::new();
-    for (name, dir) in case_dirs(out_dir)? {
+    for (name, dir) in dirs {
         let run = Run::read(&dir).with_context(|| format!("case {name}"))?;
         let (figures, notes) = run.figures();
         let figures = figures
@@ -345,9 +369,6 @@ fn render(out_dir: &Path, results: &Results, cases: &[Case]) -> String {
             h.push_str(&esc(text));
             h.push_str("</pre>\n");
         }
-        Results::Missing => h.push_str(
-            "<p class=\"note\">No results.json or results.md in this directory: no claims to show.</p>\n",
-        ),
     }
 
     overview(&mut h, cases);
@@ -444,10 +465,6 @@ fn number_cell(run: &Run, key: &str) -> String {
 
 fn overview(h: &mut String, cases: &[Case]) {
     h.push_str("<h2 id=\"cases\">Cases at a glance</h2>\n");
-    if cases.is_empty() {
-        h.push_str("<p class=\"note\">No run directory (a sub-directory with log.csv) here.</p>\n");
-        return;
-    }
     h.push_str(
         "<table>\n<thead><tr><th>case</th><th>robot</th><th>activation</th><th>priority</th>\
          <th>max relative position error (m)</th><th>max relative orientation error (rad)</th>\

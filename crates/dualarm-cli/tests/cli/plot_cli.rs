@@ -507,6 +507,44 @@ fn a_malformed_log_is_refused_naming_the_file_and_line() {
     );
 }
 
+/// A regression: `dualarm plot --report` on a plain run directory wrote an empty report and
+/// exited 0 (and the report then kept `dualarm run --force` from replacing the run).
+#[test]
+fn report_of_a_directory_that_reproduce_did_not_write_is_an_error() {
+    let tmp = tempfile::tempdir().unwrap();
+    let run = tmp.path().join("run");
+    write_run(&run, &planar(), "smooth", None, true);
+    let out = dualarm(&["plot", "--report", run.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    let err = stderr(&out);
+    assert!(
+        err.contains(&format!(
+            "{}: not a `dualarm reproduce` output: it has no results.json or results.md",
+            run.display()
+        )) && err.contains("it is a run directory, whose figures `dualarm plot"),
+        "{err}"
+    );
+    let mut names: Vec<String> = std::fs::read_dir(&run)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["log.csv", "summary.json"], "nothing written");
+
+    // Results without a single case: no reproduce output either.
+    let empty = tmp.path().join("results_only");
+    std::fs::create_dir(&empty).unwrap();
+    std::fs::write(empty.join("results.md"), "# Reproduction\n").unwrap();
+    let out = dualarm(&["plot", "--report", empty.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("it has no run directory (a sub-directory with log.csv"),
+        "{}",
+        stderr(&out)
+    );
+    assert!(!empty.join("report.html").exists());
+}
+
 /// A `dualarm reproduce`-like directory: a case, its binary twin, a results file.
 fn reproduce_dir(root: &Path, results_json: bool) {
     let f = planar();
