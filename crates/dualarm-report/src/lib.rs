@@ -9,7 +9,8 @@
 //! slow nor change one.
 //!
 //! * `error.rs`: [`error::ReportError`], which names the file;
-//! * `csv.rs`: the log reader (header-driven, errors with file and line);
+//! * `csv.rs`: the log reader (header-driven; finite values, increasing times, the columns of
+//!   every run; errors with file, line and column);
 //! * `summary.rs`: what the figures take from `summary.json`;
 //! * `figure.rs`: a figure as data, and its rendering with plotters (SVG, PNG);
 //! * `figures.rs`, `arms.rs`: the figures of the paper's kinds, built from a run;
@@ -42,12 +43,14 @@ pub struct Run {
 }
 
 impl Run {
-    /// Reads `dir/log.csv` and `dir/summary.json`.
+    /// Reads `dir/log.csv` (with the columns of every run's log, [`RunLog::check_columns`]) and
+    /// `dir/summary.json`.
     pub fn read(dir: &Path) -> Result<Run> {
         if !dir.is_dir() {
             crate::error::bail!("{}: no such run directory", dir.display());
         }
         let log = RunLog::read(&dir.join("log.csv"))?;
+        log.check_columns()?;
         let summary = RunSummary::read(dir)?;
         Ok(Run { log, summary })
     }

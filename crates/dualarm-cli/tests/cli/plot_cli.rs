@@ -507,6 +507,45 @@ fn a_malformed_log_is_refused_naming_the_file_and_line() {
     );
 }
 
+/// A regression: a NaN, a time of 1e300 s, times that stop increasing and a renamed column
+/// were drawn (the last with a note); each is refused naming the file, the line and the column.
+#[test]
+fn a_corrupt_log_is_refused_naming_the_file_line_and_column() {
+    let f = planar();
+    let text = log_text(&f);
+    let lines: Vec<&str> = text.lines().collect();
+    // Line `n` (from 1) with field `i` (from 0) replaced.
+    let with = |n: usize, i: usize, value: &str| {
+        let mut fields: Vec<&str> = lines[n - 1].split(',').collect();
+        fields[i] = value;
+        fields.join(",")
+    };
+    let err = plot_malformed(5, &with(5, 1, "nan"));
+    assert!(
+        err.contains("log.csv:5: column 'qa1' (field 2): nan is not a finite number"),
+        "{err}"
+    );
+    let err = plot_malformed(9, &with(9, 0, "1e300"));
+    assert!(
+        err.contains("log.csv:9: column 'time_s' (field 1): 1e300 is not a time of a run"),
+        "{err}"
+    );
+    // From line 3 on every time is 0: line 4 is the first that does not increase.
+    let err = plot_malformed(4, &with(4, 0, "0"));
+    assert!(
+        err.contains(
+            "log.csv:4: column 'time_s' (field 1): 0 does not come after the previous row's 0.01 s"
+        ),
+        "{err}"
+    );
+    let err = plot_malformed(1, &lines[0].replacen("qa1,", "qz1,", 1));
+    assert!(
+        err.contains("log.csv:1: bad header: no column 'qa1'"),
+        "{err}"
+    );
+    assert!(!err.contains("not drawn"), "{err}");
+}
+
 /// A regression: `dualarm plot --report` on a plain run directory wrote an empty report and
 /// exited 0 (and the report then kept `dualarm run --force` from replacing the run).
 #[test]
