@@ -35,6 +35,9 @@ enum Command {
     Reproduce(reproduce::ReproduceArgs),
     /// Figures of a run (SVG and PNG) from DIR/log.csv and DIR/summary.json; or, with --report,
     /// the self-contained report.html of a reproduce directory.
+    // The two forms, the same in --help and in the message of a missing argument (clap's own
+    // usage showed `[RUN_DIR]` in the one and `<RUN_DIR>` in the other).
+    #[command(override_usage = plot::USAGE)]
     Plot(plot::PlotArgs),
 }
 

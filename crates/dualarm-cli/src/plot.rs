@@ -8,6 +8,10 @@ use clap::Args;
 use dualarm_report::{plot_run, report};
 use dualarm_sim::sim::output::FIGURES_DIR;
 
+/// `dualarm plot`'s two forms, as its help and its usage errors show them.
+pub const USAGE: &str =
+    "dualarm plot [--out <FIGDIR>] <RUN_DIR>\n       dualarm plot --report <OUT_DIR>";
+
 #[derive(Args)]
 pub struct PlotArgs {
     /// A run directory, as `dualarm run --out DIR` writes it (log.csv, summary.json).

@@ -899,4 +899,23 @@ fn plot_needs_a_run_directory_or_report() {
     assert_eq!(out.status.code(), Some(2), "a usage error");
     let msg = stderr(&out);
     assert!(msg.contains("RUN_DIR"), "{msg}");
+    // The usage it prints is the one --help shows (it was `<RUN_DIR>` here, `[RUN_DIR]` there).
+    let usage = |text: &str| {
+        let at = text
+            .find("Usage: ")
+            .unwrap_or_else(|| panic!("no usage in {text}"));
+        text[at..]
+            .split("\n\n")
+            .next()
+            .unwrap_or_default()
+            .to_string()
+    };
+    let help = dualarm(&["plot", "--help"]);
+    assert!(help.status.success());
+    let help_usage = usage(&String::from_utf8_lossy(&help.stdout));
+    assert_eq!(usage(&msg), help_usage);
+    assert_eq!(
+        help_usage,
+        "Usage: dualarm plot [--out <FIGDIR>] <RUN_DIR>\n       dualarm plot --report <OUT_DIR>"
+    );
 }
