@@ -8,22 +8,11 @@ use std::f64::consts::{FRAC_PI_2, PI};
 const WRIST: f64 = 1.0471975511965976;
 use std::path::Path;
 
-use crate::model::dh::{DhConvention, DhJointType, DhRow, DhTable};
+use crate::model::dh::{DhConvention, DhRow, DhTable};
 use crate::model::SerialChain;
 
 fn row(name: &str, a: f64, alpha: f64, d: f64, theta: f64) -> DhRow {
-    DhRow {
-        name: Some(name.to_string()),
-        kind: DhJointType::Revolute,
-        a,
-        alpha,
-        d,
-        theta,
-        sign: 1.0,
-        lower: None,
-        upper: None,
-        max_velocity: None,
-    }
+    DhRow::revolute(a, alpha, d, theta).named(name)
 }
 
 fn bounded(mut r: DhRow, lower: f64, upper: f64) -> DhRow {
