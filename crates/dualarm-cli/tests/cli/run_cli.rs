@@ -348,6 +348,18 @@ max_ratio = 1.01
     );
     assert!(results.contains("two_same_path_error_as_one"), "{results}");
     assert!(results.contains("| pass |"), "{results}");
+    // It names the folders it ran (it said "every scenario of the paper's cases" for any folder).
+    assert!(
+        results.contains(
+            "every scenario file of `scenarios/paper`, `scenarios/stack` was run (2 cases)"
+        ),
+        "{results}"
+    );
+    assert!(
+        stderr(&o).contains("2 cases, 2 claims checked, 0 failed"),
+        "{}",
+        stderr(&o)
+    );
     for case in ["one", "two"] {
         assert!(dir
             .path()
@@ -375,6 +387,11 @@ fn reproduce_fails_when_a_claim_does_not_hold() {
     assert_eq!(o.status.code(), Some(1));
     assert!(
         stderr(&o).contains("small_relative_pose_kept"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(
+        stderr(&o).contains("1 case, 1 claim checked, 1 failed"),
         "{}",
         stderr(&o)
     );
