@@ -57,11 +57,78 @@ pub fn parse_urdf(
     origin: &Path,
     selection: &ChainSelection,
 ) -> Result<SerialChain, ModelError> {
-    let robot = urdf_rs::read_from_string(text).map_err(|e| ModelError::Urdf {
-        path: origin.to_path_buf(),
-        message: format!("not a valid URDF document: {e}"),
+    let robot = urdf_rs::read_from_string(text).map_err(|e| {
+        let message = e.to_string();
+        let place = locate_parse_error(text, &message)
+            .map(|(line, what)| format!(" ({what}, line {line})"))
+            .unwrap_or_default();
+        ModelError::Urdf {
+            path: origin.to_path_buf(),
+            message: format!("not a valid URDF document{place}: {message}"),
+        }
     })?;
     build_chain(&robot, origin, selection)
+}
+
+/// Where in `text` the parser's `message` points, when that can be found (urdf-rs names neither
+/// element nor line): a number that does not parse in a numeric attribute, or the one attribute
+/// value that the message quotes (`` `revolut` ``, `[1.0 0]`). The line (from 1) and what is there.
+fn locate_parse_error(text: &str, message: &str) -> Option<(usize, String)> {
+    const NUMERIC: [&str; 11] = [
+        "xyz", "rpy", "lower", "upper", "velocity", "effort", "value", "radius", "length", "size",
+        "scale",
+    ];
+    let line_of = |offset: usize| text[..offset].matches('\n').count() + 1;
+    // Every attribute `name="value"` (or single-quoted) with its offset.
+    let mut attributes = Vec::new();
+    let mut i = 0;
+    while let Some(eq) = text[i..].find('=').map(|k| k + i) {
+        let quote = text[eq + 1..].chars().next();
+        let (Some(q @ ('"' | '\'')), true) = (quote, eq > 0) else {
+            i = eq + 1;
+            continue;
+        };
+        let name_end = text[..eq].trim_end().len();
+        let name_start = text[..name_end]
+            .char_indices()
+            .rev()
+            .find(|(_, c)| c.is_whitespace() || *c == '<')
+            .map_or(0, |(k, c)| k + c.len_utf8());
+        let value_start = eq + 2;
+        let Some(len) = text[value_start..].find(q) else {
+            break;
+        };
+        attributes.push((
+            &text[name_start..name_end],
+            &text[value_start..value_start + len],
+            name_start,
+        ));
+        i = value_start + len + 1;
+        if i >= text.len() {
+            break;
+        }
+    }
+    if message.contains("float") {
+        for (name, value, at) in &attributes {
+            if NUMERIC.contains(name) && value.split_whitespace().any(|v| v.parse::<f64>().is_err())
+            {
+                return Some((line_of(*at), format!("{name}=\"{value}\"")));
+            }
+        }
+    }
+    // A value the message quotes between backticks, or `for [...]`.
+    let quoted = message.split('`').nth(1).map(str::to_string).or_else(|| {
+        let start = message.find(" for [")? + 6;
+        let end = message[start..].find(']')? + start;
+        Some(message[start..end].to_string())
+    })?;
+    let mut found = attributes
+        .iter()
+        .filter(|(_, value, _)| value.trim() == quoted.trim());
+    match (found.next(), found.next()) {
+        (Some((name, value, at)), None) => Some((line_of(*at), format!("{name}=\"{value}\""))),
+        _ => None,
+    }
 }
 
 fn build_chain(
@@ -796,6 +863,57 @@ mod tests {
         let message = e.to_string();
         assert!(matches!(e, ModelError::Urdf { .. }), "{e}");
         assert!(message.contains("models/broken.urdf"), "{message}");
+    }
+
+    /// urdf-rs's own parse errors name neither element nor line; the attribute they come from is
+    /// found where it can be (a number that does not parse, a value the message quotes).
+    #[test]
+    fn parse_errors_name_the_attribute_and_its_line_where_they_can() {
+        let document = |joint: &str| {
+            format!(
+                "<robot name=\"r\">\n<link name=\"a\"/>\n<link name=\"b\"/>\n\
+                 <joint name=\"j\" {joint}\n</joint>\n</robot>"
+            )
+        };
+        let message = |joint: &str| {
+            parse_urdf(
+                &document(joint),
+                Path::new("bad.urdf"),
+                &ChainSelection::default(),
+            )
+            .unwrap_err()
+            .to_string()
+        };
+        let velocity = message(
+            "type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/>\n\
+             <limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"abc\"/>",
+        );
+        assert!(
+            velocity.contains("(velocity=\"abc\", line 5)"),
+            "{velocity}"
+        );
+        let origin = message(
+            "type=\"continuous\"><parent link=\"a\"/><child link=\"b\"/>\n\
+             <origin xyz=\"1.0 0\"/>",
+        );
+        assert!(origin.contains("(xyz=\"1.0 0\", line 5)"), "{origin}");
+        let kind = message("type=\"revolut\"><parent link=\"a\"/><child link=\"b\"/>");
+        assert!(kind.contains("(type=\"revolut\", line 4)"), "{kind}");
+        // Any text: a place or none, never a panic (a multi-byte space before a name included).
+        for text in ["a\u{3000}b=\"x\"", "=", "=\"", "x='1", "\u{3000}=\"1\"", ""] {
+            let _ = locate_parse_error(text, "invalid float literal `1`");
+            let _ = locate_parse_error(text, "Wrong count for [1");
+        }
+        // An element twice: not an attribute's value; said as urdf-rs says it, without a place.
+        let twice = message(
+            "type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/>\n\
+             <limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/>\n\
+             <limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/>",
+        );
+        assert!(
+            twice.contains("not a valid URDF document: ") && twice.contains("limit"),
+            "{twice}"
+        );
     }
 
     /// Like a vendor's description: meshes with `package://` paths that do not exist, inertial
