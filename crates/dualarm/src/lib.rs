@@ -73,7 +73,7 @@
 //!
 //! Three planar arms carry one object: B and C held in A's tool frame (level 1, six rows stacked),
 //! A's tool position in the world (level 2), and a posture for C's first joint (level 3), in the exact
-//! form of the hierarchy (a lower level never disturbs a higher one):
+//! form of the hierarchy (a lower level never disturbs a higher one, none being damped here):
 //!
 //! ```
 //! use dualarm::controller::{Controller, StackConfig, StepOutcome, Target, Task};

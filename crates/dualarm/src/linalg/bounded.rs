@@ -394,11 +394,17 @@ impl BoundedSolver {
         if self.centred {
             self.hold_start();
         }
-        if !mapped && self.active.is_empty() && (self.kept == 0 || self.lent) && self.starts_at_x0()
+        if !mapped
+            && self.active.is_empty()
+            && (self.kept == 0 || self.lent)
+            && self.conditioning >= 1e-8
+            && self.starts_at_x0()
         {
             // No joint held at the start: the path is `x₀ + s·(g + Q·w)` with the level's
             // unbounded `w` computed above (the KKT system's own solution for this empty set,
-            // from the same factor), so it is not solved again.
+            // from the same factor), so it is not solved again. (Below the conditioning at which
+            // `recompute` refines its solves, it is solved there, refined like the segments after
+            // it.)
             for i in 0..n {
                 self.a[i] = self.x0[i];
                 self.b[i] = self.g[i] + self.w1[i];

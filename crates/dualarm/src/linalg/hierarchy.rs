@@ -20,7 +20,8 @@
 //!
 //! where `Pᴬ_i` projects onto the null space of the stacked `[J₁; …; J_i]`
 //! (`Pᴬ_i = Pᴬ_{i−1} − (J_iPᴬ_{i−1})⁺(J_iPᴬ_{i−1})`, `Pᴬ₀ = I`). Each level is met exactly whenever
-//! it is feasible inside the null space of the levels above, and never disturbs them.
+//! it is feasible inside the null space of the levels above, and never disturbs them while none of
+//! them is damped.
 //!
 //! With the exact inverse both forms give level 1 exactly; with the damped inverse every level is
 //! met in the damped least-squares sense near singularities. Projectors are never formed: each is
@@ -608,7 +609,7 @@ impl Hierarchy {
             );
             bottom_scale = outcome.scale;
         }
-        if keep_above(form, levels, reports, after, x) {
+        if keep_above(form, levels, reports, after, x) && bottom.is_some() {
             bottom_scale = 0.0;
         }
         out.copy_from_slice(x);
@@ -695,7 +696,9 @@ impl Hierarchy {
             let (projected_above, projected_rest) = self.projected.split_at_mut(i);
             let inverse = &mut inverses_rest[0];
             let projected = &mut projected_rest[0];
-            // Ĵ_i = J_i·Pᴬ_{i−1}: each selected row projected (Pᴬ is symmetric).
+            // Ĵ_i = J_i·Pᴬ_{i−1}: each selected row projected by (Pᴬ_{i−1})ᵀ, the maps applied
+            // last to first; with no damped level above they are commuting symmetric projectors
+            // and are applied first to last, as always (the same values).
             if let (TaskMatrix::Six { rows, .. }, TaskMatrix::Six { rows: target, .. }) =
                 (level.jacobian, &mut *projected)
             {
@@ -705,11 +708,11 @@ impl Hierarchy {
                 .iter()
                 .zip(projected_above.iter())
                 .all(|p| matches!(p, (TaskInverse::Six(_), TaskMatrix::Six { .. })));
-            // A damped level above makes `Pᴬ_{i−1} = P̂_{i−1}···P̂₁` a product of maps that are
-            // not projectors (`P̂_j = I − Ĵ_j⁺Ĵ_j` with a damped `Ĵ_j⁺`), neither symmetric nor
-            // idempotent: the rows are then those of `J_i·Pᴬ_{i−1}` (the levels above applied
-            // last to first) and the level's contribution is mapped by `Pᴬ_{i−1}`, so that what
-            // it does to its own task is `Ĵ_i·Ĵ_i⁺` of its correction (see below).
+            // A damped level above makes `P̂_j = I − Ĵ_j⁺Ĵ_j` (damped `Ĵ_j⁺`) a symmetric map that
+            // is not idempotent, and `Pᴬ_{i−1} = P̂_{i−1}···P̂₁` neither symmetric nor idempotent:
+            // the rows are then those of `J_i·Pᴬ_{i−1}` (the levels above applied last to first)
+            // and the level's contribution is mapped by `Pᴬ_{i−1}`, so that what it does to its
+            // own task is `Ĵ_i·Ĵ_i⁺` of its correction (see below).
             let damped_above = !orthogonal(HierarchyForm::Exact, &self.reports[..i]);
             match (level.jacobian, &mut *projected) {
                 (
@@ -841,8 +844,8 @@ impl Hierarchy {
 /// The strict hierarchy checked on the bounded command `x`: each level j whose null space the
 /// levels below must keep (the exact form: every level with no damped level at or above it; the
 /// paper form: the first, when undamped) must see what the levels below added,
-/// `δ = x − x_j` (`after[j]`, the command after level j), as `J_j·δ = 0` to rounding
-/// ([`disturbance`]). Where that fails, the levels below came out of KKT systems too
+/// `δ = x − x_j` (`after[j]`, the command after level j), as `J_j·δ = 0` to rounding or a tenth
+/// of what level j counts as met ([`disturbance`]). Where that fails, the levels below came out of KKT systems too
 /// ill-conditioned to trust (an undamped level near a singularity above, whose huge
 /// intermediate values turn the rounding of the projections into motion along the rows above):
 /// the command goes back to the one before the first level below whose contribution disturbs
@@ -895,11 +898,11 @@ fn keep_above(
 }
 
 /// Whether `J·(x − x₀)` exceeds, on a selected row, 1e-7 of `Σ_c |J_rc·(x − x₀)_c|` (the
-/// magnitude its rounding is relative to) plus 1e-9 of `1 + Σ_c |J_rc·x_c|` (far below what the
-/// row's level counts as met, so that a contribution at rounding level passes).
+/// magnitude its rounding is relative to) plus 1e-7 of `1 + Σ_c |J_rc·x_c|` (a tenth of what the
+/// row's level counts as met, `1e-6·(1 + |v|)`: a leak below it is not worth a level).
 fn disturbance(j: &TaskMatrix, x0: &[f64], x: &[f64]) -> bool {
-    // The allowance of row r: Σ_c |J_rc|·w_c + 1e-9, w_c = 1e-7·|x_c − x₀_c| + 1e-9·|x_c|.
-    let weight = |a: f64, b: f64| 1e-7 * (a - b).abs() + 1e-9 * a.abs();
+    // The allowance of row r: Σ_c |J_rc|·w_c + 1e-7, w_c = 1e-7·(|x_c − x₀_c| + |x_c|).
+    let weight = |a: f64, b: f64| 1e-7 * ((a - b).abs() + a.abs());
     match j {
         TaskMatrix::Six { matrix, rows } => {
             let (mut value, mut allowance) = (Vector6::<f64>::zeros(), Vector6::<f64>::zeros());
@@ -908,7 +911,7 @@ fn disturbance(j: &TaskMatrix, x0: &[f64], x: &[f64]) -> bool {
                 value += column * (a - b);
                 allowance += column.abs() * weight(*a, *b);
             }
-            (0..6).any(|r| rows.contains_row(r) && value[r].abs() > allowance[r] + 1e-9)
+            (0..6).any(|r| rows.contains_row(r) && value[r].abs() > allowance[r] + 1e-7)
         }
         TaskMatrix::Dense(m) => (0..m.nrows()).any(|r| {
             let (mut value, mut allowance) = (0.0f64, 0.0f64);
@@ -916,7 +919,7 @@ fn disturbance(j: &TaskMatrix, x0: &[f64], x: &[f64]) -> bool {
                 value += m[(r, c)] * (a - b);
                 allowance += m[(r, c)].abs() * weight(*a, *b);
             }
-            value.abs() > allowance + 1e-9
+            value.abs() > allowance + 1e-7
         }),
     }
 }

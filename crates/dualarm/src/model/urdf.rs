@@ -89,11 +89,14 @@ fn locate_parse_error(text: &str, message: &str) -> Option<(usize, String)> {
             continue;
         };
         let name_end = text[..eq].trim_end().len();
+        // An attribute's name: back to a space or `<`, at most 64 characters (a malformed file of
+        // `a="1"` without spaces must not make this quadratic).
         let name_start = text[..name_end]
             .char_indices()
             .rev()
-            .find(|(_, c)| c.is_whitespace() || *c == '<')
-            .map_or(0, |(k, c)| k + c.len_utf8());
+            .take(64)
+            .find(|(_, c)| c.is_whitespace() || matches!(c, '<' | '"' | '\'' | '>'))
+            .map_or(name_end, |(k, c)| k + c.len_utf8());
         let value_start = eq + 2;
         let Some(len) = text[value_start..].find(q) else {
             break;
@@ -116,7 +119,14 @@ fn locate_parse_error(text: &str, message: &str) -> Option<(usize, String)> {
             }
         }
     }
-    // A value the message quotes between backticks, or `for [...]`.
+    // A value the message quotes between backticks (an unknown variant, an invalid value), or
+    // `for [...]` (a vector of the wrong length); not the names of missing fields or elements.
+    if !["unknown variant", "invalid value", " for ["]
+        .iter()
+        .any(|m| message.contains(m))
+    {
+        return None;
+    }
     let quoted = message.split('`').nth(1).map(str::to_string).or_else(|| {
         let start = message.find(" for [")? + 6;
         let end = message[start..].find(']')? + start;
@@ -904,6 +914,14 @@ mod tests {
             let _ = locate_parse_error(text, "invalid float literal `1`");
             let _ = locate_parse_error(text, "Wrong count for [1");
         }
+        // A missing field is not located at an attribute of that name's value.
+        assert_eq!(
+            locate_parse_error("<link name=\"child\"/>", "missing field `child`"),
+            None
+        );
+        // Linear in the file: a megabyte of attributes without spaces.
+        let long = "a=\"1\"".repeat(200_000);
+        assert_eq!(locate_parse_error(&long, "unknown variant `2`"), None);
         // An element twice: not an attribute's value; said as urdf-rs says it, without a place.
         let twice = message(
             "type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/>\n\
