@@ -10,6 +10,8 @@
 use std::fmt;
 use std::path::{Path, PathBuf};
 
+use dualarm_sim::sim::log::{error_columns, tool_columns, CRITICAL_COLUMN};
+
 /// The latest time a log can hold (s): the longest scenario's `duration_s`
 /// (`dualarm_sim::scenario::ranges::DURATION_S`), with room for rounding in `k·period_s`.
 pub const MAX_TIME_S: f64 = dualarm_sim::scenario::ranges::DURATION_S.max * (1.0 + 1e-9);
@@ -183,8 +185,8 @@ impl RunLog {
         })
     }
 
-    /// Checks that the header has the columns every log of `dualarm run` has
-    /// (`dualarm_sim::sim::log`): for each arm (named by a `<arm>_des_x`, `_des_y` or `_des_z`
+    /// Checks that the header has the columns every log of `dualarm run` has (the writer's own
+    /// lists: `dualarm_sim::sim::log::tool_columns`, `error_columns`, `CRITICAL_COLUMN`): for each arm (named by a `<arm>_des_x`, `_des_y` or `_des_z`
     /// column; at least two), its joint positions `q<arm>1..N` and as many commanded velocities
     /// `dq<arm>1..N` (N ≥ 1) and its desired and actual tool positions `<arm>_des_x, …, <arm>_z`;
     /// and `rel_pos_err_m`, `rel_ori_err_rad`, `path_err_m`, `<master>_ori_err_rad` (the master:
@@ -208,7 +210,7 @@ impl RunLog {
             )));
         }
         for arm in &arms {
-            for column in ["des_x", "des_y", "des_z", "x", "y", "z"].map(|c| format!("{arm}_{c}")) {
+            for column in tool_columns(arm) {
                 if !self.has(&column) {
                     return Err(missing(
                         &column,
@@ -249,14 +251,11 @@ impl RunLog {
                 ));
             }
         }
-        let master_orientation = format!("{}_ori_err_rad", arms[0]);
-        for column in [
-            "rel_pos_err_m",
-            "rel_ori_err_rad",
-            "path_err_m",
-            master_orientation.as_str(),
-            "critical",
-        ] {
+        for column in error_columns(arms[0])
+            .iter()
+            .map(String::as_str)
+            .chain([CRITICAL_COLUMN])
+        {
             if !self.has(column) {
                 return Err(missing(column, "every run logs it".into()));
             }

@@ -1339,10 +1339,8 @@ impl Builder<'_> {
             .zip(used.iter().copied())
             .find(|(expected, used)| expected != used)
         {
-            let i = tasks
-                .iter()
-                .position(|(l, _)| *l == next)
-                .expect("a level in use is some task's");
+            // `next` is some task's level (it comes from their set).
+            let i = tasks.iter().position(|(l, _)| *l == next).unwrap_or(0);
             return Err(self.invalid(
                 format!("tasks[{i}].level"),
                 format!(

@@ -72,20 +72,26 @@ fn quotient(a: f64, b: f64) -> Result<f64, &'static str> {
     }
 }
 
-/// The row of a ratio `a / b`: `label(Some(r))` checked against `bounds`, or, when the ratio shows
-/// nothing, failed as `label(None)` and the reason (no `inf` or `NaN` is written).
+/// The row of a ratio `a / b` whose values `values` describes: `values` and the ratio as
+/// `with_ratio` writes it, checked against `bounds`, or, when the ratio shows nothing, failed as
+/// `values` and the reason (no `inf` or `NaN` is written).
 fn ratio_row(
     expectation: &Expectation,
-    label: impl FnOnce(Option<&str>) -> String,
-    a: f64,
-    b: f64,
+    values: String,
+    with_ratio: fn(&str) -> String,
+    (a, b): (f64, f64),
     bounds: &Bounds,
 ) -> ClaimResult {
     match quotient(a, b) {
-        Ok(r) => bounded(expectation, label(Some(&short(r))), r, bounds),
+        Ok(r) => bounded(
+            expectation,
+            format!("{values}{}", with_ratio(&short(r))),
+            r,
+            bounds,
+        ),
         Err(why) => ClaimResult {
             expected: bounds.to_string(),
-            ..failed(expectation, format!("{}: {why}", label(None)))
+            ..failed(expectation, format!("{values}: {why}"))
         },
     }
 }
@@ -188,16 +194,9 @@ pub fn evaluate(
             let (a, b) = (value(summary, numerator), value(summary, denominator));
             ratio_row(
                 expectation,
-                |r| {
-                    let quotient =
-                        format!("{numerator} / {denominator} = {} / {}", short(a), short(b));
-                    match r {
-                        Some(r) => format!("{quotient} = {r}"),
-                        None => quotient,
-                    }
-                },
-                a,
-                b,
+                format!("{numerator} / {denominator} = {} / {}", short(a), short(b)),
+                |r| format!(" = {r}"),
+                (a, b),
                 bounds,
             )
         }
@@ -221,20 +220,14 @@ pub fn evaluate(
             let (a, b) = (value(summary, metric), value(&other_summary, metric));
             ratio_row(
                 expectation,
-                |r| {
-                    let values = format!(
-                        "{metric}: {} here, {} in {}",
-                        short(a),
-                        short(b),
-                        other_summary.scenario
-                    );
-                    match r {
-                        Some(r) => format!("{values} (ratio {r})"),
-                        None => values,
-                    }
-                },
-                a,
-                b,
+                format!(
+                    "{metric}: {} here, {} in {}",
+                    short(a),
+                    short(b),
+                    other_summary.scenario
+                ),
+                |r| format!(" (ratio {r})"),
+                (a, b),
                 bounds,
             )
         }

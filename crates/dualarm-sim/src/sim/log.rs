@@ -191,6 +191,34 @@ impl<W: Write> CsvLog<W> {
     }
 }
 
+/// The errors every run logs after its joints' columns, the master named `master`:
+/// `rel_pos_err_m`, `rel_ori_err_rad`, `path_err_m`, `<master>_ori_err_rad`.
+pub fn error_columns(master: &str) -> [String; 4] {
+    [
+        "rel_pos_err_m".to_string(),
+        "rel_ori_err_rad".to_string(),
+        "path_err_m".to_string(),
+        format!("{master}_ori_err_rad"),
+    ]
+}
+
+/// The desired and actual tool positions every run logs of arm `arm`: `<arm>_des_x`, `_des_y`,
+/// `_des_z`, `<arm>_x`, `_y`, `_z`.
+pub fn tool_columns(arm: &str) -> [String; 6] {
+    let (desired, actual) = (format!("{arm}_des"), arm);
+    [
+        format!("{desired}_x"),
+        format!("{desired}_y"),
+        format!("{desired}_z"),
+        format!("{actual}_x"),
+        format!("{actual}_y"),
+        format!("{actual}_z"),
+    ]
+}
+
+/// The column every run logs after its errors and tasks: whether a joint is critical.
+pub const CRITICAL_COLUMN: &str = "critical";
+
 /// The header line of `scenario`'s log, with its newline.
 pub fn header(scenario: &Scenario) -> String {
     let rig = &scenario.rig;
@@ -206,18 +234,9 @@ pub fn header(scenario: &Scenario) -> String {
         cols.push(format!("w_{}{}", j.arm_name, j.joint));
         cols.push(format!("dqplus_{}{}", j.arm_name, j.joint));
     }
-    let master = &names[scenario.master];
-    cols.extend([
-        "rel_pos_err_m".to_string(),
-        "rel_ori_err_rad".to_string(),
-        "path_err_m".to_string(),
-        format!("{master}_ori_err_rad"),
-    ]);
+    cols.extend(error_columns(&names[scenario.master]));
     for arm in std::iter::once(scenario.master).chain(scenario.held_arms()) {
-        let name = &names[arm];
-        for prefix in [format!("{name}_des"), name.clone()] {
-            cols.extend(["x", "y", "z"].map(|c| format!("{prefix}_{c}")));
-        }
+        cols.extend(tool_columns(&names[arm]));
     }
     if scenario.has_per_arm_figures() {
         for arm in scenario.held_arms() {
@@ -234,7 +253,7 @@ pub fn header(scenario: &Scenario) -> String {
             ExtraTaskKind::Posture { .. } => cols.push(format!("task_{}_err_rad", task.name)),
         }
     }
-    cols.push("critical".into());
+    cols.push(CRITICAL_COLUMN.into());
     if let crate::scenario::RobotResponse::Mujoco(_) = scenario.response {
         cols.extend(INTERNAL_COLUMNS.iter().map(|c| c.to_string()));
         if scenario.has_per_arm_figures() {

@@ -393,41 +393,33 @@ fn is_run_entry(name: &str, is_dir: bool) -> bool {
     }
 }
 
-/// The entries of `dir` that are part of a run ([`is_run_entry`]), sorted.
-fn run_entries(dir: &Path) -> Result<Vec<String>, OutputError> {
-    let mut found = Vec::new();
+/// The entries of `dir`, leftovers of killed commands aside, sorted and split into those an output
+/// of `kind` writes and the others (foreign: replacing `dir` would delete them).
+fn entries(dir: &Path, kind: Kind) -> Result<(Vec<String>, Vec<String>), OutputError> {
+    let (mut ours, mut foreign) = (Vec::new(), Vec::new());
     for entry in fs::read_dir(dir).map_err(io_error(Operation::List, dir))? {
         let entry = entry.map_err(io_error(Operation::List, dir))?;
         let name = entry.file_name().to_string_lossy().into_owned();
-        if is_run_entry(&name, entry.file_type().is_ok_and(|t| t.is_dir())) {
-            found.push(name);
+        if is_temporary(&name) {
+            continue;
         }
-    }
-    found.sort();
-    Ok(found)
-}
-
-/// The entries of `dir` that an output of `kind` does not write, sorted.
-fn foreign_entries(dir: &Path, kind: Kind) -> Result<Vec<String>, OutputError> {
-    let mut foreign = Vec::new();
-    for entry in fs::read_dir(dir).map_err(io_error(Operation::List, dir))? {
-        let entry = entry.map_err(io_error(Operation::List, dir))?;
-        let name = entry.file_name().to_string_lossy().into_owned();
         let is_dir = entry.file_type().is_ok_and(|t| t.is_dir());
-        let ours = is_temporary(&name)
-            || match kind {
-                Kind::Run => is_run_entry(&name, is_dir),
-                Kind::Reproduce => {
-                    (!is_dir && RESULTS_FILES.contains(&name.as_str()))
-                        || (is_dir && foreign_entries(&entry.path(), Kind::Run)?.is_empty())
-                }
-            };
-        if !ours {
+        let is_ours = match kind {
+            Kind::Run => is_run_entry(&name, is_dir),
+            Kind::Reproduce => {
+                (!is_dir && RESULTS_FILES.contains(&name.as_str()))
+                    || (is_dir && entries(&entry.path(), Kind::Run)?.1.is_empty())
+            }
+        };
+        if is_ours {
+            ours.push(name);
+        } else {
             foreign.push(name);
         }
     }
+    ours.sort();
     foreign.sort();
-    Ok(foreign)
+    Ok((ours, foreign))
 }
 
 fn check_target(target: &Path, kind: Kind, force: bool) -> Result<(), OutputError> {
@@ -449,7 +441,7 @@ fn check_target(target: &Path, kind: Kind, force: bool) -> Result<(), OutputErro
             files: existing,
         });
     }
-    let foreign = foreign_entries(target, kind)?;
+    let (ours, foreign) = entries(target, kind)?;
     if !foreign.is_empty() {
         return Err(OutputError::HoldsForeignFiles {
             path: path(),
@@ -460,11 +452,7 @@ fn check_target(target: &Path, kind: Kind, force: bool) -> Result<(), OutputErro
     if kind == Kind::Run && !force {
         // A run, or only the figures of one (`dualarm plot RUN --out DIR`): both are replaced
         // only when forced. The message names the log and the summary if there, else what is.
-        let files = if existing.is_empty() {
-            run_entries(target)?
-        } else {
-            existing
-        };
+        let files = if existing.is_empty() { ours } else { existing };
         if !files.is_empty() {
             return Err(OutputError::HoldsAnotherRun {
                 path: path(),

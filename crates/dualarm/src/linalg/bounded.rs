@@ -61,6 +61,14 @@ impl VelocityBox<'_> {
             .all(|(v, (lo, hi))| *v >= *lo && *v <= *hi)
     }
 
+    /// How far `x` lies outside the box: the largest distance of a joint beyond its interval
+    /// (0 inside).
+    pub fn distance_outside(&self, x: &[f64]) -> f64 {
+        x.iter()
+            .zip(self.lower.iter().zip(self.upper))
+            .fold(0.0f64, |m, (v, (lo, hi))| m.max(lo - v).max(v - hi))
+    }
+
     /// `x` moved into the box, joint by joint.
     pub fn clamp(&self, x: &mut [f64]) {
         for (v, (lo, hi)) in x.iter_mut().zip(self.lower.iter().zip(self.upper)) {
@@ -161,13 +169,6 @@ pub(crate) struct BoundedSolver {
     /// Whether the task block's factor is the level's own inverse's (lent) with every selected row
     /// kept, so that the unbounded `w` of [`BoundedSolver::solve_level`] solves the same system.
     lent: bool,
-}
-
-/// How far `x` lies outside the box (0 inside).
-fn outside_by(bounds: &VelocityBox<'_>, x: &[f64]) -> f64 {
-    x.iter()
-        .zip(bounds.lower.iter().zip(bounds.upper))
-        .fold(0.0f64, |m, (v, (lo, hi))| m.max(lo - v).max(v - hi))
 }
 
 /// The largest magnitude of `x` (0 for an empty slice).
@@ -354,7 +355,7 @@ impl BoundedSolver {
                 // s = 0: the level adds nothing (x₀ is the solution there, in either objective).
                 x.copy_from_slice(&self.x0);
             }
-            let outside = outside_by(bounds, x) > 1e-9 * (1.0 + max_abs(x));
+            let outside = bounds.distance_outside(x) > 1e-9 * (1.0 + max_abs(x));
             if outside && self.projector && !mapped {
                 self.projector = false;
                 mapped = true;
@@ -772,7 +773,7 @@ impl BoundedSolver {
         end: f64,
     ) -> (f64, Event) {
         let n = self.n;
-        let scale = self.b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let scale = max_abs(&self.b);
         let moving = 1e-12 * scale.max(1e-300);
         let mut best = end;
         let mut event = Event::Done;
@@ -849,20 +850,17 @@ impl BoundedSolver {
                 q(row, true);
             }
         }
+        // (Q·q_j is needed only once the row is in the system.)
+        let pivot = self.border(p_new);
         // A joint that the null space leaves (numerically) no motion, `|Qᵀe_j| ≤ 1e-9`, can only
         // reach an edge by rounding: it is held out of the events instead of entering the
         // system, where its row of rounding errors would take a multiplier of ~1/|Qᵀe_j| and
         // turn those errors into motion along the levels above.
-        if !identity {
-            let row = &self.qrows[p_new * n..(p_new + 1) * n];
-            if row.iter().map(|v| v * v).sum::<f64>() <= FROZEN {
-                self.is_active[j] = true;
-                return Some(());
-            }
+        if !identity && self.candidate_diagonal() <= FROZEN {
+            self.is_active[j] = true;
+            return Some(());
         }
-        // (Q·q_j is needed only once the row is in the system.)
-        let pivot = self.border(p_new);
-        if self.independent(pivot, p_new) {
+        if self.independent(pivot) {
             self.fill_qq(p_new, identity, q);
             self.append(j, upper, pivot);
             self.recompute(bounds, identity);
@@ -909,7 +907,7 @@ impl BoundedSolver {
         let p_new = self.active.len();
         self.qrows[p_new * n..(p_new + 1) * n].copy_from_slice(&self.scratch);
         let pivot = self.border(p_new);
-        if self.independent(pivot, p_new) {
+        if self.independent(pivot) {
             self.fill_qq(p_new, identity, q);
             self.append(j, upper, pivot);
             self.recompute(bounds, identity);
@@ -919,7 +917,7 @@ impl BoundedSolver {
             let p_back = self.active.len();
             self.qrows[p_back * n..(p_back + 1) * n].copy_from_slice(&self.w0);
             let pivot = self.border(p_back);
-            if self.independent(pivot, p_back) {
+            if self.independent(pivot) {
                 self.fill_qq(p_back, identity, q);
                 self.append(left, left_upper, pivot);
             }
@@ -1001,7 +999,7 @@ impl BoundedSolver {
                 row.fill(0.0);
                 row[j] = 1.0;
                 let pivot = self.border(p_new);
-                if self.independent(pivot, p_new) {
+                if self.independent(pivot) {
                     self.append(j, upper, pivot);
                     mu[j] = mu_j;
                     break;
@@ -1052,13 +1050,18 @@ impl BoundedSolver {
     /// Whether the candidate row p (bordered, with this pivot) is independent of the rows in the
     /// KKT system: more than n undamped rows in ℝⁿ never are; otherwise the pivot must stay above
     /// a fraction of the row's squared norm.
-    fn independent(&self, pivot: f64, p: usize) -> bool {
-        let n = self.n;
-        if self.size() + 1 > n {
+    fn independent(&self, pivot: f64) -> bool {
+        if self.size() + 1 > self.n {
             return false;
         }
-        let diagonal: f64 = self.qrows[p * n..(p + 1) * n].iter().map(|v| v * v).sum();
-        pivot.is_finite() && pivot > DEPENDENT * diagonal
+        pivot.is_finite() && pivot > DEPENDENT * self.candidate_diagonal()
+    }
+
+    /// The squared norm `q·q` of the row [`BoundedSolver::border`] last bordered the system with
+    /// (its diagonal entry of the KKT matrix, stored there).
+    fn candidate_diagonal(&self) -> f64 {
+        let (cap, size) = (self.cap, self.size());
+        self.kkt[size * cap + size]
     }
 
     /// Fills `kvec` with the KKT column of candidate row p (`[M·q; Q_S·q]`), replaces it by the
@@ -1098,7 +1101,7 @@ impl BoundedSolver {
     /// Appends the bordered row (its factor row already written by `border`).
     fn append(&mut self, j: usize, upper: bool, pivot: f64) {
         let (cap, size) = (self.cap, self.size());
-        let diagonal = self.kkt[size * cap + size].max(1e-300);
+        let diagonal = self.candidate_diagonal().max(1e-300);
         self.conditioning = self.conditioning.min(pivot / diagonal);
         let d = pivot.sqrt();
         self.factor[size * cap + size] = d;

@@ -739,7 +739,13 @@ impl Hierarchy {
                             (&inverses_above[j], &projected_above[j])
                         {
                             if step == 0 {
-                                inverse.project_rows_from(matrix, target, *rows, first..end);
+                                inverse.project_rows_skipping(
+                                    matrix,
+                                    target,
+                                    *rows,
+                                    first..end,
+                                    0..n,
+                                );
                             } else {
                                 inverse.project_rows(matrix, target, *rows);
                             }
@@ -859,11 +865,10 @@ fn keep_above(
     x: &mut [f64],
 ) -> bool {
     let (n, count) = (x.len(), levels.len());
+    // Level j's null space is kept exactly by the levels below when the map below it is an
+    // orthogonal projector.
     let protected = (0..count)
-        .take_while(|&j| match form {
-            HierarchyForm::Exact => reports[j].inverse.damping == 0.0,
-            HierarchyForm::Paper => j == 0 && reports[0].inverse.damping == 0.0,
-        })
+        .take_while(|&j| orthogonal(form, &reports[..=j]))
         .count();
     // The command the levels from `end` on (`count`: the term below them) have not added yet.
     let mut end = count + 1;
@@ -1064,9 +1069,8 @@ fn apply_null_rows(
                     (&inverses[i], matrix_of(i))
                 {
                     match (form, spans.get(i)) {
-                        (HierarchyForm::Paper, Some(&(first, end))) => {
-                            inverse.project_rows_within(matrix, target, *rows, first..end)
-                        }
+                        (HierarchyForm::Paper, Some(&(first, end))) => inverse
+                            .project_rows_skipping(matrix, target, *rows, first..end, first..end),
                         _ => inverse.project_rows(matrix, target, *rows),
                     }
                 }

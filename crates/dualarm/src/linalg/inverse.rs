@@ -789,22 +789,24 @@ impl RowInverse {
         self.project_rows_over(j, m, rows, 0..j.ncols(), 0..j.ncols());
     }
 
-    /// [`RowInverse::project_rows`] when every selected row of `m` is zero outside the columns
-    /// `nonzero` (one arm's task in a level over a whole rig, before any projection): the products
-    /// `J·mᵣᵀ` skip those columns, the update runs over all of them. The same values as
-    /// [`RowInverse::project_rows`] for every finite `m` (a zero entry may change its sign).
-    pub(crate) fn project_rows_from(
+    /// [`RowInverse::project_rows`] skipping exact zeros: the products `J·mᵣᵀ` over the columns
+    /// `read` only (outside them `j`, or every selected row of `m`, is zero: one arm's task over a
+    /// whole rig), the update of `m` over the columns `write` only (outside them `j` is zero). The
+    /// same values as [`RowInverse::project_rows`] for every finite `m` (a zero entry may change
+    /// its sign); ranges beyond `j` give [`RowInverse::project_rows`] itself.
+    pub(crate) fn project_rows_skipping(
         &self,
         j: &Matrix6xX<f64>,
         m: &mut Matrix6xX<f64>,
         rows: Components,
-        nonzero: std::ops::Range<usize>,
+        read: std::ops::Range<usize>,
+        write: std::ops::Range<usize>,
     ) {
-        if !self.valid || m.ncols() != j.ncols() || nonzero.end > j.ncols() {
+        if !self.valid || m.ncols() != j.ncols() || read.end > j.ncols() || write.end > j.ncols() {
             self.project_rows(j, m, rows);
             return;
         }
-        self.project_rows_over(j, m, rows, nonzero, 0..j.ncols());
+        self.project_rows_over(j, m, rows, read, write);
     }
 
     /// The body of [`RowInverse::project_rows`]: the products `J·mᵣᵀ` over the columns `read`,
@@ -861,22 +863,6 @@ impl RowInverse {
             return;
         }
         self.project_over(j, columns, x);
-    }
-
-    /// [`RowInverse::project_rows`] when every column of `j` outside `columns` is zero, as
-    /// [`RowInverse::project_within`] maps one vector.
-    pub(crate) fn project_rows_within(
-        &self,
-        j: &Matrix6xX<f64>,
-        m: &mut Matrix6xX<f64>,
-        rows: Components,
-        columns: std::ops::Range<usize>,
-    ) {
-        if !self.valid || m.ncols() != j.ncols() || columns.end > j.ncols() {
-            self.project_rows(j, m, rows);
-            return;
-        }
-        self.project_rows_over(j, m, rows, columns.clone(), columns);
     }
 
     /// [`RowInverse::solve_gram`] of the vectors `ys[r]`, r in `which`, each with its arithmetic,
@@ -1284,7 +1270,7 @@ mod tests {
             }
             let (mut whole, mut read) = (m.clone(), m.clone());
             inv.project_rows(&j, &mut whole, rows);
-            inv.project_rows_from(&j, &mut read, rows, 3..9);
+            inv.project_rows_skipping(&j, &mut read, rows, 3..9, 0..13);
             assert_eq!(whole, read, "{method:?} {rows:?}");
             assert!(whole != m);
         }
