@@ -1532,7 +1532,8 @@ impl Controller {
         task: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let id = self.task(task, "task")?;
-        Ok(arrays::new_vector(py, self.controller.task_error(id)))
+        let error = self.controller.task_error(id).unwrap_or_default();
+        Ok(arrays::new_vector(py, error))
     }
 
     /// Sets the command the acceleration bound of the next step starts from (rad/s or m/s, stacked;

@@ -462,20 +462,22 @@ impl Controller {
     /// joint; at construction it is zero: the rig at rest): e.g. the rig's measured velocities when
     /// the controller takes over a moving rig. With a latency ([`crate::controller::JointBounds::latency_periods`])
     /// the commands still in flight are taken to be this one too. Never allocates. Without hard
-    /// bounds it has no effect.
+    /// bounds it has no effect, but the values are checked all the same (a wrong length or a
+    /// non-finite value is an error with or without bounds, so that turning bounds on later does
+    /// not turn a silent mistake into a failing call).
     pub fn set_previous_command(&mut self, qdot: &[f64]) -> Result<(), TargetError> {
-        let Some(bounds) = self.bounds.as_mut() else {
-            return Ok(());
-        };
-        if qdot.len() != bounds.previous.len() {
+        if qdot.len() != self.dof() {
             return Err(TargetError::WrongLength {
-                expected: bounds.previous.len(),
+                expected: self.dof(),
                 got: qdot.len(),
             });
         }
         if !qdot.iter().all(|v| v.is_finite()) {
             return Err(TargetError::NonFinite);
         }
+        let Some(bounds) = self.bounds.as_mut() else {
+            return Ok(());
+        };
         bounds.assume_executing(qdot);
         Ok(())
     }
@@ -778,9 +780,9 @@ impl Controller {
 
     /// The error of task `task` at the last step: pose tasks all six rows
     /// `[position (m); rotation vector (rad)]` in the task's frame (selected or not), posture tasks
-    /// `q_d − q` per joint.
-    pub fn task_error(&self, task: TaskId) -> &[f64] {
-        self.slots.get(task.0).map_or(&[], |s| s.error.as_slice())
+    /// `q_d − q` per joint. `None` for an id that names no task of this controller.
+    pub fn task_error(&self, task: TaskId) -> Option<&[f64]> {
+        self.slots.get(task.0).map(|s| s.error.as_slice())
     }
 
     /// Where task `task`'s rows sit: its level and, per task row in order, the row of the level's

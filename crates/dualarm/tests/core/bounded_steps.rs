@@ -10,7 +10,9 @@
 use crate::pair;
 use crate::sns_qp::below;
 
-use dualarm::controller::{Controller, CooperativeConfig, JointBounds, JointLimit, StepOutcome};
+use dualarm::controller::{
+    Controller, CooperativeConfig, JointBounds, JointLimit, StepOutcome, TargetError, TaskId,
+};
 use dualarm::kinematics::{DualArm, Rig};
 use dualarm::linalg::{HierarchyForm, InverseMethod};
 use dualarm::random::Rng;
@@ -412,6 +414,25 @@ fn bad_bounds_are_refused_by_name() {
         .set_previous_command(&[0.0, 0.0, f64::NAN, 0.0, 0.0, 0.0])
         .is_err());
     assert!(controller.set_previous_command(&[0.1; 6]).is_ok());
+    // Without hard bounds it has no effect, but the values are checked the same way.
+    let mut controller =
+        Controller::new(&rig, pair::config(&arms, true).stack(&rig).unwrap()).unwrap();
+    assert!(matches!(
+        controller.set_previous_command(&[0.0; 5]),
+        Err(TargetError::WrongLength {
+            expected: 6,
+            got: 5
+        })
+    ));
+    assert!(matches!(
+        controller.set_previous_command(&[0.0, 0.0, f64::INFINITY, 0.0, 0.0, 0.0]),
+        Err(TargetError::NonFinite)
+    ));
+    assert!(controller.set_previous_command(&[0.1; 6]).is_ok());
+    // A task id of no task of this controller has no error (as it has no name or level).
+    let unknown = TaskId(controller.task_count());
+    assert!(controller.task_error(unknown).is_none() && controller.task_name(unknown).is_none());
+    assert_eq!(controller.task_error(TaskId(0)).map(<[f64]>::len), Some(6));
 }
 
 /// The planar pair's cooperative controller at its start (q_A2 = 1.2 rad), the master's target

@@ -215,7 +215,8 @@ fn controller_meets_the_relative_task_whatever_the_lower_levels_ask() {
                         continue;
                     }
                     // J_R·q̇ = ẋ_Rd + K_R·e_R
-                    let e = Vector6::from_column_slice(c.controller.task_error(c.relative));
+                    let e =
+                        Vector6::from_column_slice(c.controller.task_error(c.relative).unwrap());
                     let v1 = relative.1 + e * 10.0;
                     let res = residual(
                         data.relative_jacobian_in_a_tool(),

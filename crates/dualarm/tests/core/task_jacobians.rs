@@ -54,7 +54,7 @@ fn right_jacobian_inverse(e: &Vector3<f64>) -> Matrix3<f64> {
 fn errors(controller: &mut Controller, q: &[f64], task: TaskId) -> Vec<f64> {
     let mut out = vec![0.0; q.len()];
     let _ = controller.step(q, &mut out);
-    controller.task_error(task).to_vec()
+    controller.task_error(task).unwrap().to_vec()
 }
 
 /// Checks every task of `controller` at `q` along `directions` random directions.
