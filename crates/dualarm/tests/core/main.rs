@@ -22,4 +22,5 @@ mod singularity;
 mod sns_qp;
 mod strict_hierarchy;
 mod task_jacobians;
+mod threads;
 mod versus_eigen;
