@@ -1,6 +1,7 @@
 //! `dualarm run SCENARIO --out DIR`: one scenario, with `DIR/log.csv` and `DIR/summary.json`.
 
 use std::io::IsTerminal;
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, bail, Result};
@@ -95,6 +96,7 @@ pub fn run_into(
     let outcome = run_into_dir(scenario, target, force, &mut |done, total| {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
+        ControlFlow::Continue(())
     });
     bar.finish_and_clear();
     outcome.map_err(|e| match e {

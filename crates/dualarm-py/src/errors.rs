@@ -149,6 +149,7 @@ pub fn sim_error(error: &SimError, scenario: &Path) -> PyErr {
         | SimError::Log(_)
         | SimError::Diverged { .. }
         | SimError::NonFiniteSummary { .. }
+        | SimError::Stopped { .. }
         | SimError::Physics { .. } => with_location::<ScenarioError>(
             format!("scenario file {}: {error}", scenario.display()),
             Some(scenario),

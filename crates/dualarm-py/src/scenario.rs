@@ -1,10 +1,11 @@
 //! `dualarm.run_scenario`: a scenario file run to the end with the GIL released.
 
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
 use dualarm::controller::CooperativeConfig;
 use dualarm_sim::scenario::{Scenario, ScenarioError};
-use dualarm_sim::sim::{run_into_dir, run_summary, SimError, Summary};
+use dualarm_sim::sim::{run_into_dir, SimError, Simulation, Summary};
 use pyo3::prelude::*;
 
 use crate::errors::{scenario_error, sim_error};
@@ -16,16 +17,24 @@ enum RunError {
     Sim(SimError),
 }
 
-fn run(path: &Path, out: Option<&Path>, force: bool) -> Result<Summary, RunError> {
+fn run(
+    path: &Path,
+    out: Option<&Path>,
+    force: bool,
+    progress: &mut dyn FnMut(usize, usize) -> ControlFlow<()>,
+) -> Result<Summary, RunError> {
     let scenario = Scenario::load(path).map_err(RunError::Scenario)?;
     match out {
         None => {
-            let summary = run_summary(&scenario).map_err(RunError::Sim)?;
+            let mut sim = Simulation::new(&scenario).map_err(RunError::Sim)?;
+            let summary = sim
+                .run::<std::io::Sink>(None, progress)
+                .map_err(RunError::Sim)?;
             // As with `out`: a number that is not finite would reach Python as None.
             summary.ensure_finite().map_err(RunError::Sim)?;
             Ok(summary)
         }
-        Some(dir) => run_into_dir(&scenario, dir, force, &mut |_, _| {})
+        Some(dir) => run_into_dir(&scenario, dir, force, progress)
             .map(|outcome| outcome.summary)
             .map_err(RunError::Sim),
     }
@@ -44,6 +53,11 @@ fn run(path: &Path, out: Option<&Path>, force: bool) -> Result<Summary, RunError
 ///         or hold only a run (`log.csv`, `summary.json`, its figures: `figures/` or those
 ///         `dualarm plot` writes beside the log). Default: write nothing.
 ///     force: overwrite a directory that holds another run (or the figures of one).
+///     progress: a callable `progress(done, total)` (steps, the initial state included), called
+///         every 1000 steps and once at the end, e.g. to drive a progress bar. Whatever it raises
+///         stops the run and is raised, as is KeyboardInterrupt (Ctrl-C, checked at the same
+///         times, with or without `progress`); `out` is then left as it was. Only an exception of
+///         the last call (`done == total`) comes after the run is complete (and written).
 ///
 /// Returns:
 ///     dict: the summary, e.g. `max_relative_position_error_m` (m),
@@ -60,14 +74,37 @@ fn run(path: &Path, out: Option<&Path>, force: bool) -> Result<Summary, RunError
 ///     dualarm.ScenarioError: also when the run diverges, or its summary would hold a number that
 ///         is not finite (then nothing is written).
 #[pyfunction]
-#[pyo3(signature = (path, out = None, force = false))]
+#[pyo3(signature = (path, out = None, force = false, progress = None))]
 pub fn run_scenario(
     py: Python<'_>,
     path: PathBuf,
     out: Option<PathBuf>,
     force: bool,
+    progress: Option<Py<PyAny>>,
 ) -> PyResult<Py<PyAny>> {
-    let result = py.detach(|| run(&path, out.as_deref(), force));
+    // The run holds no GIL; every 1000 steps it takes it back to look for Ctrl-C and to call
+    // `progress`. What either raises stops the run and is raised here.
+    let mut raised: Option<PyErr> = None;
+    let result = py.detach(|| {
+        run(&path, out.as_deref(), force, &mut |done, total| {
+            Python::attach(|py| {
+                let called = py.check_signals().and_then(|()| match &progress {
+                    Some(f) => f.call1(py, (done, total)).map(drop),
+                    None => Ok(()),
+                });
+                match called {
+                    Ok(()) => ControlFlow::Continue(()),
+                    Err(e) => {
+                        raised = Some(e);
+                        ControlFlow::Break(())
+                    }
+                }
+            })
+        })
+    });
+    if let Some(e) = raised {
+        return Err(e);
+    }
     let summary = result.map_err(|e| match e {
         RunError::Scenario(e) => scenario_error(&e),
         RunError::Sim(e) => sim_error(&e, &path),

@@ -178,3 +178,53 @@ def test_other_python_threads_run_while_a_scenario_runs():
     inside = [t for t in ticks if start + margin < t < end - margin]
     assert window["summary"]["steps"] == 100001
     assert len(inside) >= 10, f"{len(inside)} main-thread steps during a {end - start:.3f} s run"
+
+
+def long_scenario(tmp_path, duration_s=3.0):
+    """The small scenario at 1 kHz: 1 + 1000·duration_s steps."""
+    text = small_scenario().replace("duration_s = 1.0", f"duration_s = {duration_s}")
+    path = tmp_path / "long.toml"
+    path.write_text(text.replace("period_s = 0.01", "period_s = 0.001"))
+    return path
+
+
+def test_progress_is_called_every_1000_steps_and_at_the_end(tmp_path):
+    calls = []
+    summary = dualarm.run_scenario(long_scenario(tmp_path), progress=lambda d, t: calls.append((d, t)))
+    assert calls == [(1000, 3001), (2000, 3001), (3000, 3001), (3001, 3001)]
+    assert summary["steps"] == 3001
+
+
+def test_an_exception_in_progress_stops_the_run_and_writes_nothing(tmp_path):
+    out = tmp_path / "run"
+    dualarm.run_scenario(long_scenario(tmp_path, 1.0), out=out)
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    calls = []
+
+    def stop(done, total):
+        calls.append(done)
+        if done >= 2000:
+            raise RuntimeError("enough")
+
+    with pytest.raises(RuntimeError, match="enough"):
+        dualarm.run_scenario(long_scenario(tmp_path), out=out, force=True, progress=stop)
+    assert calls == [1000, 2000]
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["long.toml", "run"]
+
+
+def test_ctrl_c_stops_a_long_run_without_progress(tmp_path):
+    """SIGINT while the run holds no GIL: KeyboardInterrupt within 1000 steps, nothing written."""
+    path = long_scenario(tmp_path, 999.0)  # 999 001 steps: over a second, 5× the wait
+    out = tmp_path / "run"
+    timer = threading.Timer(0.2, __import__("_thread").interrupt_main)
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            dualarm.run_scenario(path, out=out)
+    finally:
+        timer.cancel()
+    # Without the check the run goes to its end, writes `out`, and the interrupt is raised only
+    # after it returns.
+    assert not out.exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["long.toml"]

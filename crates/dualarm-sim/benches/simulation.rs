@@ -7,7 +7,7 @@
 use std::path::Path;
 
 use dualarm_sim::scenario::Scenario;
-use dualarm_sim::sim::{CsvLog, Simulation};
+use dualarm_sim::sim::{no_progress, CsvLog, Simulation};
 
 fn main() {
     divan::main();
@@ -25,10 +25,10 @@ fn run(scenario: &Scenario, log: bool) -> usize {
     let mut sim = Simulation::new(scenario).unwrap();
     if log {
         let mut log = CsvLog::new(Vec::with_capacity(1 << 20), scenario).unwrap();
-        sim.run(Some(&mut log), &mut |_, _| {}).unwrap();
+        sim.run(Some(&mut log), &mut no_progress).unwrap();
         log.into_inner().len()
     } else {
-        sim.run::<std::io::Sink>(None, &mut |_, _| {})
+        sim.run::<std::io::Sink>(None, &mut no_progress)
             .unwrap()
             .steps
     }

@@ -6,7 +6,7 @@
 use std::io::BufWriter;
 
 use dualarm_sim::scenario::Scenario;
-use dualarm_sim::sim::{CsvLog, Simulation};
+use dualarm_sim::sim::{no_progress, CsvLog, Simulation};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
@@ -19,9 +19,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         Some(log_path) => {
             let file = BufWriter::new(std::fs::File::create(log_path)?);
             let mut log = CsvLog::new(file, &scenario)?;
-            sim.run(Some(&mut log), &mut |_, _| {})?
+            sim.run(Some(&mut log), &mut no_progress)?
         }
-        None => sim.run::<std::io::Sink>(None, &mut |_, _| {})?,
+        None => sim.run::<std::io::Sink>(None, &mut no_progress)?,
     };
     println!("{}", serde_json::to_string_pretty(&summary)?);
     Ok(())

@@ -5,7 +5,7 @@ Conventions: SI units (m, rad, s); twists and Jacobian rows ``[vx, vy, vz, wx, w
 """
 
 import os
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -511,8 +511,11 @@ def run_scenario(
     path: Union[str, "os.PathLike[str]"],
     out: Union[None, str, "os.PathLike[str]"] = None,
     force: bool = False,
+    progress: Optional[Callable[[int, int], Any]] = None,
 ) -> Dict[str, Any]:
     """Runs a scenario file to the end, the GIL released; returns the summary (the keys of
     ``summary.json``); with ``out``, writes ``log.csv`` and ``summary.json`` beside it and puts
     them in its place when complete (as ``dualarm run --out``: the directory is replaced as a
-    whole, never left mixed)."""
+    whole, never left mixed). ``progress(done, total)`` is called every 1000 steps and at the
+    end; an exception it raises, or KeyboardInterrupt (Ctrl-C, looked for at the same times),
+    stops the run and is raised, with ``out`` left as it was."""

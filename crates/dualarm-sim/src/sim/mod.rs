@@ -32,7 +32,7 @@ pub use claims::{evaluate_all, ClaimResult, RunKey};
 pub use log::CsvLog;
 pub use metrics::{JointLimitSummary, PhysicsSummary, StepErrors, Summary};
 pub use output::{run_into_dir, Kind, OutputError, RunOutcome, Staging};
-pub use simulation::{run_summary, Divergence, FailedStep, Simulation, StepRecord};
+pub use simulation::{no_progress, run_summary, Divergence, FailedStep, Simulation, StepRecord};
 
 use crate::scenario::ScenarioError;
 use dualarm::controller::ConfigError;
@@ -77,6 +77,17 @@ pub enum SimError {
         scenario: String,
         /// Where and what.
         divergence: Divergence,
+    },
+    /// The run was stopped before its end by its progress callback ([`Simulation::run`]); nothing
+    /// of it is written ([`run_into_dir`]).
+    #[error("scenario {scenario}: the run was stopped after {done} of {total} steps; nothing is written")]
+    Stopped {
+        /// Scenario name.
+        scenario: String,
+        /// Steps done.
+        done: usize,
+        /// Steps in the run (the initial state included).
+        total: usize,
     },
     /// The run's summary holds a number that is not finite (JSON would print it as `null`), so it
     /// is not written ([`run_into_dir`]).

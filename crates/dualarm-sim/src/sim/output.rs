@@ -26,6 +26,7 @@
 use std::fmt;
 use std::fs::{self, File};
 use std::io::{BufWriter, Write};
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
 use crate::scenario::Scenario;
@@ -332,12 +333,12 @@ pub struct RunOutcome {
 /// A summary with a number that is not finite is an error, [`SimError::NonFiniteSummary`], and
 /// nothing is written (JSON would print it as `null`); so is a run that diverges. On any error
 /// `target` is left as it was and nothing is left beside it. `progress(done, total)` is called as
-/// in [`Simulation::run`].
+/// in [`Simulation::run`]; if it stops the run, that is the error [`SimError::Stopped`].
 pub fn run_into_dir(
     scenario: &Scenario,
     target: &Path,
     force: bool,
-    progress: &mut dyn FnMut(usize, usize),
+    progress: &mut dyn FnMut(usize, usize) -> ControlFlow<()>,
 ) -> Result<RunOutcome, SimError> {
     let staging = Staging::new(target, Kind::Run, force)?;
     let outcome = write_run(scenario, staging.path(), progress)?;
@@ -349,7 +350,7 @@ pub fn run_into_dir(
 fn write_run(
     scenario: &Scenario,
     dir: &Path,
-    progress: &mut dyn FnMut(usize, usize),
+    progress: &mut dyn FnMut(usize, usize) -> ControlFlow<()>,
 ) -> Result<RunOutcome, SimError> {
     let mut sim = Simulation::new(scenario)?;
     let log_path = dir.join(LOG_FILE);

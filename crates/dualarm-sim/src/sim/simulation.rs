@@ -2,6 +2,7 @@
 //! control period.
 
 use std::io::Write;
+use std::ops::ControlFlow;
 
 use nalgebra::Vector3;
 
@@ -380,12 +381,16 @@ impl Simulation {
     }
 
     /// Runs the remaining steps, writing a log row every `log_every_steps` steps (and the last)
-    /// if `log` is given, and calling `progress(done, total)` every 1000 steps and at the end.
-    /// A run that diverges ([`Simulation::step`]) is an error, [`SimError::Diverged`].
+    /// if `log` is given, and calling `progress(done, total)` every 1000 steps and at the end
+    /// ([`no_progress`] when there is nothing to show). A run that diverges
+    /// ([`Simulation::step`]) is an error, [`SimError::Diverged`]; so is one whose `progress`
+    /// returns `ControlFlow::Break` before the last step ([`SimError::Stopped`]: e.g. Ctrl-C in
+    /// Python), with the log written up to there (the caller discards it: [`run_into_dir`]
+    /// writes nothing then).
     pub fn run<W: Write>(
         &mut self,
         mut log: Option<&mut CsvLog<W>>,
-        progress: &mut dyn FnMut(usize, usize),
+        progress: &mut dyn FnMut(usize, usize) -> ControlFlow<()>,
     ) -> Result<Summary, SimError> {
         let total = self.total_steps();
         let every = self.scenario.log_every_steps.max(1);
@@ -396,8 +401,12 @@ impl Simulation {
                     log.write_row(self).map_err(SimError::Log)?;
                 }
             }
-            if (k + 1) % 1000 == 0 {
-                progress(k + 1, total);
+            if (k + 1) % 1000 == 0 && (k + 1) < total && progress(k + 1, total).is_break() {
+                return Err(SimError::Stopped {
+                    scenario: self.scenario.name.clone(),
+                    done: k + 1,
+                    total,
+                });
             }
         }
         if let Some(d) = self.diverged {
@@ -406,7 +415,8 @@ impl Simulation {
                 divergence: d,
             });
         }
-        progress(total, total);
+        // The run is complete: a stop asked now has nothing left to stop.
+        let _ = progress(total, total);
         if let Some(log) = log {
             log.flush().map_err(SimError::Log)?;
         }
@@ -483,7 +493,13 @@ impl Simulation {
 /// Runs `scenario` to the end without a log and returns its summary.
 pub fn run_summary(scenario: &Scenario) -> Result<Summary, SimError> {
     let mut sim = Simulation::new(scenario)?;
-    sim.run::<std::io::Sink>(None, &mut |_, _| {})
+    sim.run::<std::io::Sink>(None, &mut no_progress)
+}
+
+/// The progress callback of a run that shows nothing and never stops early
+/// ([`Simulation::run`], [`crate::sim::run_into_dir`]).
+pub fn no_progress(_done: usize, _total: usize) -> ControlFlow<()> {
+    ControlFlow::Continue(())
 }
 
 /// The first value of step k beyond the divergence bound, if any: true joint positions, the

@@ -6,7 +6,7 @@ use std::path::Path;
 use dualarm::controller::StepOutcome;
 use dualarm_sim::scenario::ranges;
 use dualarm_sim::scenario::{LoadOptions, RobotResponse, Scenario, ScenarioError};
-use dualarm_sim::sim::{run_summary, SimError, Simulation};
+use dualarm_sim::sim::{no_progress, run_summary, SimError, Simulation};
 
 use crate::scenario_files::{assert_names, base, error_of, root};
 
@@ -181,7 +181,7 @@ fn failed_steps_are_counted_named_and_the_summary_stays_finite() {
     };
     hardware.arms[0].noise_std = f64::INFINITY;
     let mut sim = Simulation::new(&scenario).unwrap();
-    let summary = sim.run::<std::io::Sink>(None, &mut |_, _| {}).unwrap();
+    let summary = sim.run::<std::io::Sink>(None, &mut no_progress).unwrap();
     assert_eq!(summary.failed_steps, summary.steps);
     let first = sim.first_failed_step().unwrap();
     assert_eq!((first.index, first.time_s), (0, 0.0));

@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use dualarm_sim::scenario::{RobotResponse, Scenario};
-use dualarm_sim::sim::{CsvLog, Simulation};
+use dualarm_sim::sim::{no_progress, CsvLog, Simulation};
 
 fn scenario(file: &str) -> Scenario {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -19,7 +19,7 @@ fn log_of(scenario: &Scenario) -> Vec<u8> {
     {
         let mut log = CsvLog::new(&mut bytes, scenario).unwrap();
         let mut sim = Simulation::new(scenario).unwrap();
-        sim.run(Some(&mut log), &mut |_, _| {}).unwrap();
+        sim.run(Some(&mut log), &mut no_progress).unwrap();
     }
     bytes
 }

@@ -19,7 +19,7 @@ use serde_json::Value;
 use crate::paper_claims::cached_summary;
 use dualarm_sim::scenario::Scenario;
 use dualarm_sim::sim::claims::RunKey;
-use dualarm_sim::sim::{CsvLog, Simulation};
+use dualarm_sim::sim::{no_progress, CsvLog, Simulation};
 
 fn scenarios_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper")
@@ -138,7 +138,7 @@ fn log_hash(file: &str) -> (u64, usize) {
     {
         let mut log = CsvLog::new(&mut bytes, &scenario).unwrap();
         let mut sim = Simulation::new(&scenario).unwrap();
-        sim.run(Some(&mut log), &mut |_, _| {}).unwrap();
+        sim.run(Some(&mut log), &mut no_progress).unwrap();
     }
     (fnv1a(&bytes), bytes.len())
 }

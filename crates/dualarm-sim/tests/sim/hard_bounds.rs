@@ -6,7 +6,7 @@
 use std::path::Path;
 
 use dualarm_sim::scenario::Scenario;
-use dualarm_sim::sim::run_summary;
+use dualarm_sim::sim::{no_progress, run_summary};
 
 use crate::paper_claims::cached_summary;
 use crate::scenario_files::{assert_names, base, root};
@@ -258,7 +258,7 @@ fn logged_run(scenario: &Scenario) -> (Vec<String>, Vec<Vec<f64>>, dualarm_sim::
     let summary = {
         let mut log = dualarm_sim::sim::CsvLog::new(&mut bytes, scenario).unwrap();
         let mut sim = dualarm_sim::sim::Simulation::new(scenario).unwrap();
-        sim.run(Some(&mut log), &mut |_, _| {}).unwrap();
+        sim.run(Some(&mut log), &mut no_progress).unwrap();
         sim.summary()
     };
     let text = String::from_utf8(bytes).unwrap();

@@ -14,6 +14,7 @@ use dualarm_sim::scenario::physics::PhysicsResponse;
 use dualarm_sim::scenario::{RobotResponse, Scenario};
 use dualarm_sim::sim::mujoco::mjcf::{self, MjcfInput, ServoGains};
 use dualarm_sim::sim::mujoco::PhysicsPlant;
+use dualarm_sim::sim::no_progress;
 
 fn scenarios_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/mujoco")
@@ -367,7 +368,7 @@ const THREE: &str = "three_lwr_circle.toml";
 
 fn run(scenario: &Scenario) -> dualarm_sim::sim::Summary {
     let mut sim = dualarm_sim::sim::Simulation::new(scenario).unwrap();
-    sim.run::<Vec<u8>>(None, &mut |_, _| {})
+    sim.run::<Vec<u8>>(None, &mut no_progress)
         .unwrap_or_else(|e| panic!("{e}"))
 }
 

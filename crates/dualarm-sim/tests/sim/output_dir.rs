@@ -3,12 +3,13 @@
 //! kills mid-run are tested on the binary (crates/dualarm-cli/tests/cli/interrupted_runs.rs).
 
 use std::collections::BTreeMap;
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
 use dualarm::controller::StepOutcome;
 use dualarm_sim::scenario::{RobotResponse, Scenario};
 use dualarm_sim::sim::output::{LOG_FILE, SUMMARY_FILE};
-use dualarm_sim::sim::{run_into_dir, run_summary, OutputError, SimError};
+use dualarm_sim::sim::{no_progress, run_into_dir, run_summary, OutputError, SimError};
 
 use crate::scenario_files::base;
 
@@ -34,6 +35,57 @@ fn snapshot(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
     out
 }
 
+/// A progress callback that stops the run (Ctrl-C in Python) leaves the directory as it was and
+/// nothing beside it, and says where it stopped; one that stops only at the end changes nothing.
+#[test]
+fn a_run_stopped_by_its_progress_callback_writes_nothing() {
+    let root = tempfile::tempdir().unwrap();
+    let target = root.path().join("out");
+    // 3 001 steps: the callback is asked after 1 000, 2 000 and at the end.
+    let long = Scenario::parse(
+        &base()
+            .replace("duration_s = 1.0", "duration_s = 3.0")
+            .replace("period_s = 0.01", "period_s = 0.001"),
+        Path::new("long.toml"),
+    )
+    .unwrap();
+    run_into_dir(&scenario(), &target, false, &mut no_progress).unwrap();
+    let before = snapshot(&target);
+    let mut calls = Vec::new();
+    let e = run_into_dir(&long, &target, true, &mut |done, total| {
+        calls.push((done, total));
+        if done >= 2000 {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    })
+    .unwrap_err();
+    assert_eq!(calls, [(1000, 3001), (2000, 3001)]);
+    match e {
+        SimError::Stopped { done, total, .. } => assert_eq!((done, total), (2000, 3001)),
+        other => panic!("not a stop: {other}"),
+    }
+    assert!(
+        e.to_string()
+            .contains("stopped after 2000 of 3001 steps; nothing is written"),
+        "{e}"
+    );
+    assert_eq!(snapshot(&target), before);
+    assert_eq!(names(root.path()), ["out"]);
+    // A stop asked at the very end has nothing left to stop: the run is written.
+    let outcome = run_into_dir(&long, &target, true, &mut |done, total| {
+        if done == total {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    })
+    .unwrap();
+    assert_eq!(outcome.summary.steps, 3001);
+    assert_ne!(snapshot(&target), before);
+}
+
 fn names(dir: &Path) -> Vec<String> {
     let mut n: Vec<String> = std::fs::read_dir(dir)
         .unwrap()
@@ -50,7 +102,8 @@ fn a_run_into_a_directory_writes_its_log_and_its_summary_and_nothing_else() {
     let scenario = scenario();
     let mut calls = Vec::new();
     let outcome = run_into_dir(&scenario, &target, false, &mut |done, total| {
-        calls.push((done, total))
+        calls.push((done, total));
+        ControlFlow::Continue(())
     })
     .unwrap();
     assert_eq!(calls.last(), Some(&(101, 101)));
@@ -78,11 +131,11 @@ fn another_run_is_replaced_only_when_forced() {
     let root = tempfile::tempdir().unwrap();
     let target = root.path().join("out");
     let scenario = scenario();
-    run_into_dir(&scenario, &target, false, &mut |_, _| {}).unwrap();
+    run_into_dir(&scenario, &target, false, &mut no_progress).unwrap();
     std::fs::create_dir(target.join("figures")).unwrap();
     std::fs::write(target.join("figures/fig.svg"), "<svg/>").unwrap();
     let old = snapshot(&target);
-    match run_into_dir(&scenario, &target, false, &mut |_, _| {}) {
+    match run_into_dir(&scenario, &target, false, &mut no_progress) {
         Err(SimError::Output(e @ OutputError::HoldsAnotherRun { .. })) => {
             let OutputError::HoldsAnotherRun { path, files } = &e else {
                 unreachable!()
@@ -95,12 +148,12 @@ fn another_run_is_replaced_only_when_forced() {
     }
     assert_eq!(snapshot(&target), old);
     // Forced: the new run replaces the old one whole, its figures with it.
-    run_into_dir(&scenario, &target, true, &mut |_, _| {}).unwrap();
+    run_into_dir(&scenario, &target, true, &mut no_progress).unwrap();
     assert_eq!(names(&target), [LOG_FILE, SUMMARY_FILE]);
     assert_eq!(names(root.path()), ["out"]);
     // A user's file in the target: never replaced, even when forced.
     std::fs::write(target.join("notes.txt"), "mine").unwrap();
-    let e = run_into_dir(&scenario, &target, true, &mut |_, _| {}).unwrap_err();
+    let e = run_into_dir(&scenario, &target, true, &mut no_progress).unwrap_err();
     assert!(
         matches!(&e, SimError::Output(OutputError::HoldsForeignFiles { files, .. }) if files == &["notes.txt"]),
         "{e}"
@@ -112,13 +165,13 @@ fn another_run_is_replaced_only_when_forced() {
 fn a_summary_with_a_non_finite_number_is_an_error_and_nothing_is_written() {
     let root = tempfile::tempdir().unwrap();
     let target = root.path().join("out");
-    run_into_dir(&scenario(), &target, false, &mut |_, _| {}).unwrap();
+    run_into_dir(&scenario(), &target, false, &mut no_progress).unwrap();
     let old = snapshot(&target);
     // No file can give such a summary any more; a scenario spoiled after validation can (the
     // summary reports the scenario's duration).
     let mut spoiled = scenario();
     spoiled.duration_s = f64::INFINITY;
-    let e = run_into_dir(&spoiled, &target, true, &mut |_, _| {}).unwrap_err();
+    let e = run_into_dir(&spoiled, &target, true, &mut no_progress).unwrap_err();
     match &e {
         SimError::NonFiniteSummary { key, value, .. } => {
             assert_eq!((key.as_str(), *value), ("duration_s", f64::INFINITY));
@@ -135,7 +188,7 @@ fn a_summary_with_a_non_finite_number_is_an_error_and_nothing_is_written() {
     assert_eq!(names(root.path()), ["out"]);
     // Nor into a fresh directory.
     let fresh = root.path().join("fresh");
-    assert!(run_into_dir(&spoiled, &fresh, false, &mut |_, _| {}).is_err());
+    assert!(run_into_dir(&spoiled, &fresh, false, &mut no_progress).is_err());
     assert!(!fresh.exists());
 }
 
@@ -153,7 +206,7 @@ fn a_run_with_failed_steps_is_written_and_names_the_first() {
     hardware.arms[0].noise_std = f64::INFINITY;
     let root = tempfile::tempdir().unwrap();
     let target = root.path().join("out");
-    let outcome = run_into_dir(&scenario, &target, false, &mut |_, _| {}).unwrap();
+    let outcome = run_into_dir(&scenario, &target, false, &mut no_progress).unwrap();
     let first = outcome.first_failed.unwrap();
     assert_eq!(
         (first.index, first.outcome),
@@ -170,7 +223,7 @@ fn a_run_with_failed_steps_is_written_and_names_the_first() {
 fn a_diverging_run_leaves_the_target_as_it_was() {
     let root = tempfile::tempdir().unwrap();
     let target = root.path().join("out");
-    run_into_dir(&scenario(), &target, false, &mut |_, _| {}).unwrap();
+    run_into_dir(&scenario(), &target, false, &mut no_progress).unwrap();
     let old = snapshot(&target);
     // As in bad_input.rs: a huge repulsion with the speed bound lifted.
     let mut diverging = scenario();
@@ -178,7 +231,7 @@ fn a_diverging_run_leaves_the_target_as_it_was() {
     diverging.initial_joints[1] = 3.0;
     diverging.controller.max_joint_speed = 1e12;
     diverging.controller.bounds = None;
-    let e = run_into_dir(&diverging, &target, true, &mut |_, _| {}).unwrap_err();
+    let e = run_into_dir(&diverging, &target, true, &mut no_progress).unwrap_err();
     assert!(matches!(e, SimError::Diverged { .. }), "{e}");
     assert_eq!(snapshot(&target), old);
     assert_eq!(names(root.path()), ["out"]);
