@@ -385,7 +385,7 @@ impl Simulation {
     /// ([`no_progress`] when there is nothing to show). A run that diverges
     /// ([`Simulation::step`]) is an error, [`SimError::Diverged`]; so is one whose `progress`
     /// returns `ControlFlow::Break` before the last step ([`SimError::Stopped`]: e.g. Ctrl-C in
-    /// Python), with the log written up to there (the caller discards it: [`run_into_dir`]
+    /// Python), with the log written up to there (the caller discards it: [`crate::sim::run_into_dir`]
     /// writes nothing then).
     pub fn run<W: Write>(
         &mut self,
