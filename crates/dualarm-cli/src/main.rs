@@ -3,6 +3,7 @@
 //! Parse, validate into the library's typed objects, run; errors are printed on stderr with their
 //! cause chain and exit with status 1 (usage errors: 2, from clap).
 
+mod check;
 mod kinematics;
 mod plot;
 mod reproduce;
@@ -30,6 +31,9 @@ enum Command {
     /// Run a scenario file: writes DIR/log.csv and DIR/summary.json (the directory is replaced
     /// as a whole, at the end).
     Run(run::RunArgs),
+    /// Load and validate a scenario file as `run` would (models, initial poses, the controller),
+    /// write nothing, and print what it would run: arms, stack, joint limits, hard bounds, claims.
+    Check(check::CheckArgs),
     /// Run every shipped scenario (scenarios/paper, then scenarios/stack): DIR/results.md (each
     /// claim checked), results.json and the self-contained report.html.
     Reproduce(reproduce::ReproduceArgs),
@@ -47,6 +51,7 @@ fn main() {
         Command::Kinematics(args) => kinematics::run_kinematics(&args),
         Command::Relative(args) => kinematics::run_relative(&args),
         Command::Run(args) => run::run(&args),
+        Command::Check(args) => check::check(&args),
         Command::Reproduce(args) => reproduce::reproduce(&args),
         Command::Plot(args) => plot::run_plot(&args),
     };

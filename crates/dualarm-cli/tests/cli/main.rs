@@ -4,6 +4,7 @@
 //! `report_browser` opens the report in headless Chromium.
 
 mod architecture;
+mod check_cli;
 mod interrupted_runs;
 mod kinematics_cli;
 mod plot_cli;
