@@ -957,7 +957,10 @@ fn outcome_name(outcome: StepOutcome) -> &'static str {
 ///     scale: with hard bounds, the factor s ∈ [0, 1] by which the level's contribution was scaled
 ///         to keep the command in the box (1: the level fits; always 1 without bounds).
 ///     saturated: with hard bounds, how many joints the level holds at an edge of the box (0
-///         without bounds or when the level fits).
+///         without bounds or when the level fits); which: `Controller.saturated_joints(level)`.
+///     limiting_joint: with hard bounds, the joint (stacked index) whose edge stopped the level's
+///         scale below 1 where no saturation could make room for it (e.g. the base joint of a
+///         square task), or None.
 #[pyclass(module = "dualarm", name = "LevelStatus", frozen)]
 pub struct LevelStatus {
     report: LevelReport,
@@ -975,6 +978,7 @@ impl LevelStatus {
         d.set_item("met", r.met)?;
         d.set_item("scale", r.scale)?;
         d.set_item("saturated", r.saturated)?;
+        d.set_item("limiting_joint", r.limiting_joint)?;
         Ok(d)
     }
 }
@@ -1021,6 +1025,12 @@ impl LevelStatus {
     fn saturated(&self) -> u16 {
         self.report.saturated
     }
+    /// The joint (stacked index) whose edge stopped the level's scale below 1 where no
+    /// saturation could make room for it, or None (hard bounds).
+    #[getter]
+    fn limiting_joint(&self) -> Option<u16> {
+        self.report.limiting_joint
+    }
     /// The same as a plain dict.
     fn as_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         self.dict(py)
@@ -1028,7 +1038,7 @@ impl LevelStatus {
     fn __repr__(&self) -> String {
         let r = &self.report;
         format!(
-            "LevelStatus(rows={}, rank={}, smallest_singular_value={:e}, damping={}, residual={:e}, met={}, scale={:?}, saturated={})",
+            "LevelStatus(rows={}, rank={}, smallest_singular_value={:e}, damping={}, residual={:e}, met={}, scale={:?}, saturated={}, limiting_joint={})",
             r.inverse.rows,
             r.inverse.rank,
             r.inverse.smallest_singular_value,
@@ -1036,7 +1046,9 @@ impl LevelStatus {
             r.residual,
             if r.met { "True" } else { "False" },
             r.scale,
-            r.saturated
+            r.saturated,
+            r.limiting_joint
+                .map_or_else(|| "None".to_string(), |j| j.to_string())
         )
     }
 }
@@ -1554,6 +1566,25 @@ impl Controller {
         self.controller
             .set_previous_command(&values)
             .map_err(|e| input_error(format!("qdot: {e}")))
+    }
+
+    /// The joints (stacked indices) that level `level` (from 0) held at an edge of the velocity
+    /// box in the last step, in the order it saturated them (as many as that step's
+    /// `levels[level].saturated`): empty without hard bounds, when the command fitted, and after a
+    /// failed step.
+    ///
+    /// Raises:
+    ///     dualarm.InputError: no such level.
+    fn saturated_joints(&self, level: usize) -> PyResult<Vec<usize>> {
+        self.controller
+            .saturated_joints(level)
+            .map(<[usize]>::to_vec)
+            .ok_or_else(|| {
+                input_error(format!(
+                    "level {level}: the stack has {} levels (from 0)",
+                    self.controller.level_count()
+                ))
+            })
     }
 
     /// The box of admissible joint velocities of the last step, `(lower, upper)`, each (dof,)

@@ -199,6 +199,14 @@ def test_saturation_in_the_null_space_beats_uniform_scaling():
         near_edge = np.count_nonzero(np.minimum(qdot - lo, hi - qdot) < 1e-12)
         assert near_edge >= level.saturated
         assert b.at_edge == np.count_nonzero((qdot <= lo) | (qdot >= hi))
+        # Which joints it holds: as many, each at its speed bound in the command.
+        held = bounded.saturated_joints(0)
+        assert len(held) == level.saturated == len(set(held))
+        assert all(abs(abs(qdot[j]) - 0.3) < 1e-9 for j in held)
+        assert level.as_dict()["limiting_joint"] == level.limiting_joint
+        with pytest.raises(dualarm.InputError, match="level 1: the stack has 1 levels"):
+            bounded.saturated_joints(1)
+        assert controller().saturated_joints(0) == []
 
 
 def test_acceleration_bounds_and_the_previous_command():

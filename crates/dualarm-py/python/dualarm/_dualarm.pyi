@@ -351,6 +351,10 @@ class LevelStatus:
     @property
     def saturated(self) -> int:
         """The joints the level holds at an edge of the box (hard bounds)."""
+    @property
+    def limiting_joint(self) -> Optional[int]:
+        """The joint (stacked index) whose edge stopped the level's scale below 1 where no
+        saturation could make room for it, or None (hard bounds)."""
     def as_dict(self) -> Dict[str, Any]:
         """The same as a plain dict."""
 
@@ -420,6 +424,10 @@ class Controller:
     def set_previous_command(self, qdot: ArrayLike) -> None:
         """Sets the command (dof,) (rad/s or m/s) the acceleration bound of the next step starts
         from (zero at construction); no effect without hard bounds."""
+    def saturated_joints(self, level: int) -> List[int]:
+        """The joints (stacked indices) level ``level`` (from 0) held at an edge of the velocity
+        box in the last step, in the order it saturated them; raises InputError for no such
+        level."""
     @property
     def velocity_box(self) -> Optional[Tuple[FloatArray, FloatArray]]:
         """The box ``(lower, upper)`` (dof,) of admissible joint velocities of the last step

@@ -214,6 +214,8 @@ pub struct Controller {
     command: Vec<f64>,
     missing: Option<usize>,
     bounds: Option<BoundState>,
+    /// Whether the last step sent its solve's command (its levels' saturated joints stand).
+    sent: bool,
 }
 
 /// Checks that `target` fits `task` (kind, length, finite, a proper rotation).
@@ -409,6 +411,7 @@ impl Controller {
             redundancy,
             command: vec![0.0; n],
             missing: None,
+            sent: false,
         })
     }
 
@@ -449,13 +452,31 @@ impl Controller {
             for level in &mut status.levels[..count] {
                 level.scale = 0.0;
                 level.saturated = 0;
+                level.limiting_joint = None;
                 level.met = false;
             }
             status.bounds.active = false;
             status.bounds.at_edge = 0;
             status.bounds.min_scale = 0.0;
         }
+        self.sent = status.outcome == StepOutcome::Ok;
         status
+    }
+
+    /// The joints (stacked indices) that level `level` (from 0) held at an edge of the velocity
+    /// box in the last step, in the order it saturated them: as many as that step's
+    /// `levels[level].saturated`. Empty without hard bounds, when the command fitted the box, for a
+    /// level that fitted, and after a failed step (which sent no level's command); `None` for a
+    /// level the stack does not have. Valid until the next step; never allocates.
+    pub fn saturated_joints(&self, level: usize) -> Option<&[usize]> {
+        if level >= self.level_count() {
+            return None;
+        }
+        Some(if self.sent {
+            self.hierarchy.saturated_joints(level)
+        } else {
+            &[]
+        })
     }
 
     /// Sets the command the acceleration bound of the next step starts from (rad/s or m/s, one per

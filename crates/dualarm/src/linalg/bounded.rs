@@ -84,6 +84,9 @@ pub struct LevelOutcome {
     pub scale: f64,
     /// The joints the level holds at an edge of the box.
     pub saturated: usize,
+    /// The joint that stopped the level's scale: it reached its edge where no saturation could
+    /// make room for it (its row in the span of the level's rows and the held joints'), or `None`.
+    pub limiting: Option<usize>,
 }
 
 /// Which inverse a level's KKT system imitates.
@@ -169,6 +172,8 @@ pub(crate) struct BoundedSolver {
     /// Whether the task block's factor is the level's own inverse's (lent) with every selected row
     /// kept, so that the unbounded `w` of [`BoundedSolver::solve_level`] solves the same system.
     lent: bool,
+    /// The joint that stopped the last homotopy ([`LevelOutcome::limiting`]).
+    limiting: Option<usize>,
 }
 
 /// The largest magnitude of `x` (0 for an empty slice).
@@ -231,7 +236,15 @@ impl BoundedSolver {
             conditioning: 1.0,
             projector: false,
             lent: false,
+            limiting: None,
         }
+    }
+
+    /// The joints that the level of `outcome` (the last [`BoundedSolver::solve_level`]) holds at
+    /// an edge, in the order they were saturated: `outcome.saturated` of them (none when the level
+    /// fitted without a homotopy).
+    pub(crate) fn saturated(&self, outcome: &LevelOutcome) -> &[usize] {
+        &self.active[..outcome.saturated.min(self.active.len())]
     }
 
     /// Solves one level inside the box (module docs). `x` holds `x₀` on entry (inside the box) and
@@ -309,6 +322,7 @@ impl BoundedSolver {
                 return LevelOutcome {
                     scale: 1.0,
                     saturated: 0,
+                    limiting: None,
                 };
             }
             if !self.centred {
@@ -322,6 +336,7 @@ impl BoundedSolver {
                 return LevelOutcome {
                     scale: s,
                     saturated: 0,
+                    limiting: None,
                 };
             }
         }
@@ -367,6 +382,7 @@ impl BoundedSolver {
             return LevelOutcome {
                 scale: s,
                 saturated: self.active.len(),
+                limiting: self.limiting,
             };
         }
     }
@@ -389,6 +405,7 @@ impl BoundedSolver {
     ) -> (f64, bool) {
         let n = self.n;
         self.load_task(rows, premultiplied, target, block, identity, q);
+        self.limiting = None;
         self.active.clear();
         self.upper_side.clear();
         self.is_active.fill(false);
@@ -427,7 +444,11 @@ impl BoundedSolver {
                     self.hold(s);
                     match self.add(j, upper, bounds, s, identity, q) {
                         Some(()) => just_added = Some(j),
-                        None => return (s, false), // the level cannot grow past s
+                        None => {
+                            // The level cannot grow past s: j is what stops it.
+                            self.limiting = Some(j);
+                            return (s, false);
+                        }
                     }
                 }
                 Event::Remove(p) => {

@@ -95,8 +95,15 @@ pub struct LevelReport {
     /// scaled to stay inside the box, or held at its limit ([`Hierarchy::solve_bounded_limited`])
     /// (1: the level fits; always 1 for [`Hierarchy::solve`]).
     pub scale: f64,
-    /// [`Hierarchy::solve_bounded`]: how many joints the level holds at an edge of the box.
+    /// [`Hierarchy::solve_bounded`]: how many joints the level holds at an edge of the box
+    /// (which: [`Hierarchy::saturated_joints`]).
     pub saturated: u16,
+    /// [`Hierarchy::solve_bounded`]: the joint (index into the command) whose edge stopped the
+    /// level's scale below its limit because no saturation could make room for it (its motion
+    /// lies in what the level's own rows and the joints it holds determine: e.g. the base joint
+    /// of a square task), or `None` (the level fits, its scale was limited from outside, a level
+    /// above left it nothing, or it is held back by its saturated joints alone).
+    pub limiting_joint: Option<u16>,
 }
 
 impl Default for LevelReport {
@@ -107,6 +114,7 @@ impl Default for LevelReport {
             met: false,
             scale: 1.0,
             saturated: 0,
+            limiting_joint: None,
         }
     }
 }
@@ -177,6 +185,9 @@ pub struct Hierarchy {
     null_rows: Vec<TaskMatrix>,
     /// SNS, paper form, per level: the columns outside of which its Jacobian is zero.
     spans: Vec<(usize, usize)>,
+    /// SNS, per level (levels × n): the joints the level holds at an edge, in the order they were
+    /// saturated; the first `reports[k].saturated` of row k are valid.
+    held: Vec<usize>,
     /// Exact form: the bottom term as the last solve added it, `Pᴬ_k·u_∞`, and whether it is
     /// there (SNS starts its bottom level from it instead of projecting `u_∞` again).
     bottom_projected: Vec<f64>,
@@ -236,6 +247,7 @@ impl Hierarchy {
             factored: 0,
             null_rows: shapes.iter().map(|s| TaskMatrix::zeros(*s, n)).collect(),
             spans: vec![(0, n); shapes.len()],
+            held: vec![0; n * shapes.len()],
         }
     }
 
@@ -333,6 +345,7 @@ impl Hierarchy {
         for report in &mut self.reports[..levels.len()] {
             report.scale = 1.0;
             report.saturated = 0;
+            report.limiting_joint = None;
         }
         match self.form {
             HierarchyForm::Paper => self.solve_paper(levels, bottom, out, factored),
@@ -441,6 +454,7 @@ impl Hierarchy {
             bottom_projected,
             bottom_projected_valid,
             after,
+            held,
             n,
             ..
         } = self;
@@ -573,7 +587,10 @@ impl Hierarchy {
                 },
             );
             reports[k].scale = outcome.scale;
-            reports[k].saturated = outcome.saturated.min(u16::MAX as usize) as u16;
+            let saturated = bounded.saturated(&outcome);
+            held[k * n..k * n + saturated.len()].copy_from_slice(saturated);
+            reports[k].saturated = saturated.len() as u16;
+            reports[k].limiting_joint = outcome.limiting.map(|j| j as u16);
             after[k * n..(k + 1) * n].copy_from_slice(x);
         }
         let mut bottom_scale = 1.0;
@@ -614,6 +631,20 @@ impl Hierarchy {
         }
         out.copy_from_slice(x);
         bottom_scale
+    }
+
+    /// The joints (indices into the command) that level `level` of the last
+    /// [`Hierarchy::solve_bounded`] holds at an edge of the box, in the order it saturated them:
+    /// as many as its report's `saturated`. Empty after [`Hierarchy::solve`], for a level that
+    /// fits, one that a level above left nothing to, and a level beyond the last solve's.
+    pub fn saturated_joints(&self, level: usize) -> &[usize] {
+        match self.reports.get(level) {
+            Some(report) if level < self.levels_used => {
+                let start = level * self.n;
+                &self.held[start..start + report.saturated as usize]
+            }
+            _ => &[],
+        }
     }
 
     /// Measures every level of the last solve on `command` (usually the solved q̇ after any
@@ -891,6 +922,7 @@ fn keep_above(
         for report in &mut reports[culprit.min(count)..count] {
             report.scale = 0.0;
             report.saturated = 0;
+            report.limiting_joint = None;
         }
         end = culprit;
         j = 0;

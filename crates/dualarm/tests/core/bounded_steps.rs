@@ -1008,3 +1008,87 @@ fn with_a_rise_limit_a_failed_step_does_not_restart_the_levels() {
         );
     }
 }
+
+/// Each level names the joints it holds at an edge: as many as its count, each once; a level
+/// scaled below 1 names what holds it back (joints it holds, or the joint that stopped it, at an
+/// edge of the box); none after a failed step, and no list for a level the stack does not have.
+/// On the Jaco + LWR 4+ stack started off both targets, with a speed bound of 0.05 rad/s on every
+/// joint while the master's target moves at 0.1 m/s.
+#[test]
+fn each_level_names_the_joints_it_holds() {
+    let arms = pair::experiment();
+    let rig = Rig::from_pair(&arms);
+    let data = pair::kinematics(&arms, &pair::EXPERIMENT_Q_A, &pair::EXPERIMENT_Q_B);
+    for form in [HierarchyForm::Paper, HierarchyForm::Exact] {
+        let mut config = pair::config(&arms, false);
+        config.hierarchy = form;
+        config.bounds = Some(JointBounds::from_rig(&rig, 1e-3, 0.05));
+        let mut c = pair::cooperative(&arms, &config, &pair::EXPERIMENT_Q_A, &pair::EXPERIMENT_Q_B);
+        let mut q = pair::stacked(&pair::EXPERIMENT_Q_A, &pair::EXPERIMENT_Q_B);
+        for (i, p) in q.iter_mut().enumerate() {
+            *p += 0.03 * ((i % 3) as f64 - 1.0);
+        }
+        let mut out = [0.0; 13];
+        let (mut held_steps, mut limited_steps) = (0, 0);
+        for k in 0..400 {
+            // The master's target moves on a circle (a feed-forward of 0.1 m/s).
+            let t = k as f64 * 1e-3;
+            let velocity = Twist::new(
+                0.1 * (3.0 * t).cos(),
+                0.1 * (3.0 * t).sin(),
+                0.05,
+                0.0,
+                0.0,
+                0.0,
+            );
+            let mut pose = *data.world_from_a_tool();
+            pose.translation.vector += velocity.fixed_rows::<3>(0) * t;
+            c.controller
+                .set_pose_target(c.master, &pose, &velocity)
+                .unwrap();
+            let status = c.controller.step(&q, &mut out);
+            assert_eq!(status.outcome, StepOutcome::Ok, "{form:?} step {k}");
+            let (lower, upper) = c.controller.velocity_box().unwrap();
+            let at_edge = |j: usize| {
+                let tolerance = 1e-7 * (1.0 + out[j].abs());
+                (out[j] - lower[j]).abs() <= tolerance || (out[j] - upper[j]).abs() <= tolerance
+            };
+            for (level, report) in status.levels().iter().enumerate() {
+                let held = c.controller.saturated_joints(level).unwrap();
+                let what = format!("{form:?} step {k} level {level}: {report:?}, {held:?}");
+                assert_eq!(held.len(), report.saturated as usize, "{what}");
+                for (p, &j) in held.iter().enumerate() {
+                    assert!(j < 13 && !held[..p].contains(&j), "{what}");
+                }
+                if report.scale < 1.0 {
+                    assert!(
+                        !held.is_empty() || report.limiting_joint.is_some(),
+                        "{what}"
+                    );
+                }
+                if let Some(j) = report.limiting_joint {
+                    assert!(report.scale < 1.0 && at_edge(j as usize), "{what}: {out:?}");
+                    limited_steps += 1;
+                }
+                held_steps += !held.is_empty() as usize;
+            }
+            assert!(c.controller.saturated_joints(status.level_count).is_none());
+            for (p, v) in q.iter_mut().zip(&out) {
+                *p += v * 1e-3;
+            }
+        }
+        assert!(
+            held_steps > 0 && limited_steps > 0,
+            "{form:?}: joints held in {held_steps} level-steps, a limiting joint in {limited_steps}"
+        );
+        // A failed step sends no level's command: nothing is held.
+        let mut bad = q.clone();
+        bad[3] = f64::NAN;
+        let status = c.controller.step(&bad, &mut out);
+        assert_eq!(status.outcome, StepOutcome::NonFiniteInput);
+        for (level, report) in status.levels().iter().enumerate() {
+            assert_eq!(c.controller.saturated_joints(level), Some(&[][..]));
+            assert_eq!(report.limiting_joint, None);
+        }
+    }
+}

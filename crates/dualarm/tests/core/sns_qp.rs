@@ -180,7 +180,8 @@ fn draw(rng: &mut Rng) -> Case {
 #[test]
 fn a_single_bounded_level_is_the_bounded_least_squares_solution() {
     let mut rng = Rng::new(0x5e5_1e7e1);
-    let (mut compared, mut scaled, mut saturated_met) = (0, 0, 0);
+    let (mut compared, mut scaled, mut saturated_met, mut held_seen) = (0, 0, 0, 0);
+    let mut held_off = 0.0f64;
     let (mut degenerate, mut vertices, mut short, mut at_vertex, mut shortfall) =
         (0, 0, 0, 0, 0.0f64);
     for trial in 0..3000 {
@@ -227,6 +228,27 @@ fn a_single_bounded_level_is_the_bounded_least_squares_solution() {
             continue; // damped: not the same problem
         }
         assert!(bounds.contains(&out), "trial {trial}: outside the box");
+        // The joints it reports holding are as many as its count, each once, each at an edge of
+        // the box in the command.
+        let held = hierarchy.saturated_joints(0);
+        assert_eq!(held.len(), report.saturated as usize, "trial {trial}");
+        for (p, &j) in held.iter().enumerate() {
+            // The KKT solve puts a held joint at its edge up to its rounding (seen: up to 1.4e-8
+            // of 3 000 problems, 2026-12-15).
+            let tolerance = 1e-7 * (1.0 + out[j].abs());
+            let off = (out[j] - case.lo[j]).abs().min((out[j] - case.hi[j]).abs());
+            held_off = held_off.max(off);
+            assert!(
+                (out[j] - case.lo[j]).abs() <= tolerance
+                    || (out[j] - case.hi[j]).abs() <= tolerance,
+                "trial {trial}: joint {j} reported held but at {} in [{}, {}]",
+                out[j],
+                case.lo[j],
+                case.hi[j]
+            );
+            assert!(!held[..p].contains(&j), "trial {trial}: joint {j} twice");
+        }
+        held_seen += held.len();
         let x0: Vec<f64> = (0..n)
             .map(|i| 0.0f64.max(case.lo[i]).min(case.hi[i]))
             .collect();
@@ -320,10 +342,12 @@ fn a_single_bounded_level_is_the_bounded_least_squares_solution() {
     eprintln!(
         "compared {compared}, scaled {scaled}, met with saturation {saturated_met}; vertices \
          {vertices} ({at_vertex} compared with the LP's, {short} short of the largest scale, by up to \
-         {shortfall:e}); without interior {degenerate}"
+         {shortfall:e}); without interior {degenerate}; {held_seen} held joints, at their edge \
+         within {held_off:e}"
     );
     // The draws cover the cases that matter: scaled levels, and levels met with saturated joints.
     assert!(compared >= 800, "{compared} compared");
+    assert!(held_seen >= 1000, "{held_seen} held joints seen");
     assert!(at_vertex >= 1000, "{at_vertex} compared at vertices");
     assert!(
         short * 100 <= vertices,
