@@ -5,6 +5,7 @@
 
 mod check;
 mod kinematics;
+mod model;
 mod plot;
 mod reproduce;
 mod run;
@@ -28,6 +29,9 @@ enum Command {
     Kinematics(kinematics::KinematicsArgs),
     /// Relative pose and relative Jacobian (eq. 2-4) of two arms, as JSON on stdout.
     Relative(kinematics::RelativeArgs),
+    /// What a model file loads into: its joints base to tool (name, kind, range, speed limit),
+    /// the tool at q = 0 and a bound on the reach.
+    Model(model::ModelArgs),
     /// Run a scenario file: writes DIR/log.csv and DIR/summary.json (the directory is replaced
     /// as a whole, at the end).
     Run(run::RunArgs),
@@ -50,6 +54,7 @@ fn main() {
     let result = match cli.command {
         Command::Kinematics(args) => kinematics::run_kinematics(&args),
         Command::Relative(args) => kinematics::run_relative(&args),
+        Command::Model(args) => model::run_model(&args),
         Command::Run(args) => run::run(&args),
         Command::Check(args) => check::check(&args),
         Command::Reproduce(args) => reproduce::reproduce(&args),

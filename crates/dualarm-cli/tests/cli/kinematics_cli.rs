@@ -443,3 +443,113 @@ fn overflowing_results_are_errors_not_null() {
         &["--base-b: yaw (value 6)", "[-1000, 1000] rad", "2000"],
     );
 }
+
+/// `dualarm model` on every shipped model: one line per joint (its name, kind, range and speed
+/// limit as the model gives them), the tool at q = 0 as `kinematics` computes it, and a reach that
+/// no configuration exceeds (checked at 30 seeded configurations inside the ranges).
+#[test]
+fn model_lists_the_joints_the_tool_at_zero_and_a_reach_no_configuration_exceeds() {
+    for file in [
+        "lwr4plus.urdf",
+        "lwr4plus.toml",
+        "jaco2_j2n6s300.toml",
+        "jaco2_j2n6s300.urdf",
+        "planar3r.toml",
+    ] {
+        let o = dualarm(&["model", "--model", &model(file)]);
+        assert!(
+            o.status.success(),
+            "{file}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let text = String::from_utf8_lossy(&o.stdout).into_owned();
+        let chain = dualarm::model::load_model(
+            &models().join(file),
+            &dualarm::model::ChainSelection::default(),
+        )
+        .unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        assert!(
+            lines[0].ends_with(&format!("{} joints, base to tool:", chain.dof())),
+            "{text}"
+        );
+        for (i, joint) in chain.joints().iter().enumerate() {
+            let line = lines[2 + i];
+            assert!(
+                line.trim_start()
+                    .starts_with(&format!("{}  {}", i + 1, joint.name)),
+                "{line}"
+            );
+            assert!(
+                line.contains(if joint.range.lower.is_finite() {
+                    "] rad"
+                } else {
+                    "unbounded"
+                }),
+                "{line}"
+            );
+            assert_eq!(
+                line.contains("rad/s"),
+                joint.max_velocity.is_some(),
+                "{line}"
+            );
+        }
+        let number_after = |key: &str| -> Vec<f64> {
+            let rest = &text[text.find(key).unwrap() + key.len()..];
+            let end = rest.find(']').unwrap();
+            rest[..end]
+                .split(',')
+                .map(|v| v.trim().parse().unwrap())
+                .collect()
+        };
+        let zeros = vec!["0"; chain.dof()].join(",");
+        let k = json(&dualarm(&[
+            "kinematics",
+            "--model",
+            &model(file),
+            "--q",
+            &zeros,
+        ]));
+        for (shown, computed) in number_after("xyz [")
+            .iter()
+            .zip(k["position"].as_array().unwrap())
+        {
+            let computed = computed.as_f64().unwrap();
+            assert!(
+                (shown - computed).abs() <= 1e-5 * (1.0 + computed.abs()),
+                "{file}: {shown} vs {computed}"
+            );
+        }
+        let reach_text = &text[text.find("within ").unwrap() + 7..];
+        let reach: f64 = reach_text[..reach_text.find(' ').unwrap()].parse().unwrap();
+        let mut rng = dualarm::random::Rng::new(7);
+        let mut data = dualarm::kinematics::KinematicsData::new(&chain);
+        for _ in 0..30 {
+            let q: Vec<f64> = chain
+                .ranges()
+                .map(|r| rng.range(r.lower.max(-3.1), r.upper.min(3.1)))
+                .collect();
+            data.update(&chain, &q).unwrap();
+            let distance = data.base_from_tool().translation.vector.norm();
+            assert!(
+                distance <= reach * (1.0 + 1e-5),
+                "{file}: {distance} m beyond the reach {reach} m"
+            );
+        }
+    }
+    // A model that cannot be read: the file named, a non-zero exit, nothing on stdout.
+    fails_with(
+        &dualarm(&["model", "--model", "/nonexistent/arm.urdf"]),
+        &["/nonexistent/arm.urdf"],
+    );
+    fails_with(
+        &dualarm(&[
+            "model",
+            "--model",
+            &model("lwr4plus.urdf"),
+            "--tip-link",
+            "nope",
+        ]),
+        &["unknown link 'nope'"],
+    );
+}
