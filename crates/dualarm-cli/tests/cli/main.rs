@@ -7,6 +7,7 @@ mod architecture;
 mod check_cli;
 mod interrupted_runs;
 mod kinematics_cli;
+mod models_doc;
 mod plot_cli;
 mod report_browser;
 mod run_cli;
