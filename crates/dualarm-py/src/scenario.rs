@@ -227,6 +227,19 @@ impl PyScenario {
         Ok(d)
     }
 
+    /// The scenario in words, as `dualarm check` prints it: the file, the run, the arms in stacked
+    /// order, the stack level by level (as the simulator builds it), the joint limits, the hard
+    /// bounds and the claims.
+    ///
+    /// Raises:
+    ///     dualarm.ScenarioError: the simulator cannot be built (e.g. a physics scenario in a build
+    ///         without MuJoCo).
+    fn describe(&self) -> PyResult<String> {
+        Simulation::new(&self.scenario)
+            .map(|sim| sim.describe())
+            .map_err(|e| sim_error(&e, &self.scenario.path))
+    }
+
     /// A new `dualarm.Controller` with the scenario's stack, built as the simulator builds it (the
     /// relative tasks' targets set; the master task's target is the caller's, see `reference`),
     /// with the scenario's hard joint bounds when it has them (`controller.hard_bounds`; see

@@ -228,3 +228,13 @@ def test_ctrl_c_stops_a_long_run_without_progress(tmp_path):
     # after it returns.
     assert not out.exists()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["long.toml"]
+
+
+def test_describe_is_what_dualarm_check_prints(cli_path, tmp_path):
+    path = tmp_path / "small.toml"
+    path.write_text(small_scenario())
+    text = dualarm.load_scenario(path).describe()
+    check = subprocess.run([str(cli_path), "check", str(path)], capture_output=True, text=True)
+    assert check.returncode == 0, check.stderr
+    assert text == check.stdout
+    assert "  level 1: relative_b (b's tool in a's tool frame), rows [x, y, rz]" in text

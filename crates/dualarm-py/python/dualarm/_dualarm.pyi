@@ -498,6 +498,9 @@ class Scenario:
     @property
     def relative_targets(self) -> Dict[str, FloatArray]:
         """The held arms' relative-pose tasks and their (4, 4) targets, held."""
+    def describe(self) -> str:
+        """The scenario in words, as ``dualarm check`` prints it (arms in stacked order, the stack
+        level by level, joint limits, hard bounds, claims)."""
     def controller(self) -> Controller:
         """A new controller with the scenario's stack (and hard bounds, if it has them), its
         relative target set."""

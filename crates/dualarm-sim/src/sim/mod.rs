@@ -17,6 +17,7 @@
 //! log and summary into a directory that changes all at once ([`output`]).
 
 pub mod claims;
+mod describe;
 mod independent;
 pub mod log;
 pub mod metrics;
@@ -29,6 +30,7 @@ mod simulation;
 pub mod wrench;
 
 pub use claims::{evaluate_all, ClaimResult, RunKey};
+pub use describe::describe;
 pub use log::CsvLog;
 pub use metrics::{JointLimitSummary, PhysicsSummary, StepErrors, Summary};
 pub use output::{run_into_dir, Kind, OutputError, RunOutcome, Staging};

@@ -484,6 +484,12 @@ impl Simulation {
         &self.limited
     }
 
+    /// The scenario and its controller in words, one item per line (what `dualarm check`
+    /// prints: [`crate::sim::describe`]).
+    pub fn describe(&self) -> String {
+        crate::sim::describe(self.scenario(), self.controller())
+    }
+
     /// The scenario.
     pub fn scenario(&self) -> &Scenario {
         &self.scenario
