@@ -10,14 +10,14 @@ use clap::Args;
 use dualarm_sim::scenario::Scenario;
 use dualarm_sim::sim::Simulation;
 
-use crate::run::RunLimits;
+use crate::run::StepLimit;
 
 #[derive(Args)]
 pub struct CheckArgs {
     /// The scenario file (TOML, see docs/scenarios.md).
     scenario: PathBuf,
     #[command(flatten)]
-    limits: RunLimits,
+    limits: StepLimit,
 }
 
 pub fn check(args: &CheckArgs) -> Result<()> {

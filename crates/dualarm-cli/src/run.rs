@@ -27,12 +27,28 @@ pub struct RunArgs {
     limits: RunLimits,
 }
 
-/// What a run may cost and still count as a success.
+/// The longest scenario a command accepts (`run`, `reproduce`, `check`).
 #[derive(Args, Clone, Copy, Debug)]
-pub struct RunLimits {
+pub struct StepLimit {
     /// Refuse scenarios of more control periods than this (duration_s / period_s).
     #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_STEPS)]
     pub max_steps: usize,
+}
+
+impl StepLimit {
+    /// The scenario loader's options.
+    pub fn load_options(&self) -> LoadOptions {
+        LoadOptions {
+            max_steps: self.max_steps,
+        }
+    }
+}
+
+/// What a run may cost and still count as a success.
+#[derive(Args, Clone, Copy, Debug)]
+pub struct RunLimits {
+    #[command(flatten)]
+    pub steps: StepLimit,
     /// Succeed even if some control steps failed (the controller's outcome was not Ok and the
     /// command was zero); they are counted in summary.json either way.
     #[arg(long)]
@@ -42,9 +58,7 @@ pub struct RunLimits {
 impl RunLimits {
     /// The scenario loader's options.
     pub fn load_options(&self) -> LoadOptions {
-        LoadOptions {
-            max_steps: self.max_steps,
-        }
+        self.steps.load_options()
     }
 }
 

@@ -956,8 +956,10 @@ fn outcome_name(outcome: StepOutcome) -> &'static str {
 ///     met: whether the command meets the level up to `1e-6·(1 + ‖v‖)`.
 ///     scale: with hard bounds, the factor s ∈ [0, 1] by which the level's contribution was scaled
 ///         to keep the command in the box (1: the level fits; always 1 without bounds).
-///     saturated: with hard bounds, how many joints the level holds at an edge of the box (0
-///         without bounds or when the level fits); which: `Controller.saturated_joints(level)`.
+///     saturated: with hard bounds, how many joints the level holds at an edge of the box in the
+///         command after it (0 without bounds, or when the level fits without saturating a
+///         joint); which: `Controller.saturated_joints(level)`. A level below may move such a
+///         joint back inside, within this level's null space.
 ///     limiting_joint: with hard bounds, the joint (stacked index) whose edge stopped the level's
 ///         scale below 1 where no saturation could make room for it (e.g. the base joint of a
 ///         square task), or None.
@@ -1570,19 +1572,22 @@ impl Controller {
 
     /// The joints (stacked indices) that level `level` (from 0) held at an edge of the velocity
     /// box in the last step, in the order it saturated them (as many as that step's
-    /// `levels[level].saturated`): empty without hard bounds, when the command fitted, and after a
-    /// failed step.
+    /// `levels[level].saturated`; at their edge in the command after that level, which a level
+    /// below may move back inside): empty without hard bounds, when the command fitted, and after
+    /// a failed step.
     ///
     /// Raises:
     ///     dualarm.InputError: no such level.
-    fn saturated_joints(&self, level: usize) -> PyResult<Vec<usize>> {
-        self.controller
-            .saturated_joints(level)
+    fn saturated_joints(&self, level: i64) -> PyResult<Vec<usize>> {
+        let count = self.controller.level_count();
+        usize::try_from(level)
+            .ok()
+            .and_then(|l| self.controller.saturated_joints(l))
             .map(<[usize]>::to_vec)
             .ok_or_else(|| {
                 input_error(format!(
-                    "level {level}: the stack has {} levels (from 0)",
-                    self.controller.level_count()
+                    "level {level}: the stack has {count} level{} (from 0)",
+                    if count == 1 { "" } else { "s" }
                 ))
             })
     }

@@ -56,8 +56,8 @@ fn run(
 ///     progress: a callable `progress(done, total)` (steps, the initial state included), called
 ///         every 1000 steps and once at the end, e.g. to drive a progress bar. Whatever it raises
 ///         stops the run and is raised, as is KeyboardInterrupt (Ctrl-C, checked at the same
-///         times, with or without `progress`); `out` is then left as it was. Only an exception of
-///         the last call (`done == total`) comes after the run is complete (and written).
+///         times, with or without `progress`, the last one included); `out` is then left as it
+///         was.
 ///
 /// Returns:
 ///     dict: the summary, e.g. `max_relative_position_error_m` (m),

@@ -204,8 +204,9 @@ def test_saturation_in_the_null_space_beats_uniform_scaling():
         assert len(held) == level.saturated == len(set(held))
         assert all(abs(abs(qdot[j]) - 0.3) < 1e-9 for j in held)
         assert level.as_dict()["limiting_joint"] == level.limiting_joint
-        with pytest.raises(dualarm.InputError, match="level 1: the stack has 1 levels"):
-            bounded.saturated_joints(1)
+        for level in (1, -1):
+            with pytest.raises(dualarm.InputError, match=f"level {level}: the stack has 1 level "):
+                bounded.saturated_joints(level)
         assert controller().saturated_joints(0) == []
 
 

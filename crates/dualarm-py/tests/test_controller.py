@@ -141,10 +141,12 @@ def test_status_reports_the_levels(pair):
     }
     assert set(d["levels"][0]) == {
         "rows", "rank", "smallest_singular_value", "damping", "residual", "met", "scale",
-        "saturated",
+        "saturated", "limiting_joint",
     }
-    # Without hard bounds: nothing scaled, the bounds' status at its defaults.
+    # Without hard bounds: nothing scaled or held, the bounds' status at its defaults.
     assert first.scale == second.scale == 1.0 and first.saturated == second.saturated == 0
+    assert first.limiting_joint is None and d["levels"][0]["limiting_joint"] is None
+    assert controller.saturated_joints(0) == controller.saturated_joints(1) == []
     assert d["bounds"] == {
         "enabled": False, "active": False, "feasible": True, "infeasible_joints": 0,
         "outside_joints": 0, "at_edge": 0, "min_scale": 1.0,

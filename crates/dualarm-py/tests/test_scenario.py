@@ -237,4 +237,16 @@ def test_describe_is_what_dualarm_check_prints(cli_path, tmp_path):
     check = subprocess.run([str(cli_path), "check", str(path)], capture_output=True, text=True)
     assert check.returncode == 0, check.stderr
     assert text == check.stdout
-    assert "  level 1: relative_b (b's tool in a's tool frame), rows [x, y, rz]" in text
+    assert "  level 1: relative_b (b's tool in a's tool frame), 3 rows [x, y, rz]" in text
+
+
+def test_an_exception_at_the_last_call_of_progress_also_writes_nothing(tmp_path):
+    out = tmp_path / "run"
+
+    def stop_at_the_end(done, total):
+        if done == total:
+            raise RuntimeError("at the end")
+
+    with pytest.raises(RuntimeError, match="at the end"):
+        dualarm.run_scenario(long_scenario(tmp_path, 1.0), out=out, progress=stop_at_the_end)
+    assert not out.exists()

@@ -28,11 +28,11 @@ fn check_prints_the_arms_the_stack_and_the_claims_and_writes_nothing() {
         "arms (6 joints, stacked in this order):",
         "  a: planar3r, 3 joints, q[0..3], master",
         "  b: planar3r, 3 joints, q[3..6]",
-        "  level 1: relative_b (b's tool in a's tool frame), rows [x, y, rz]",
-        "  level 2: tool_a (a's tool in the world), rows [x, y, rz]",
+        "  level 1: relative_b (b's tool in a's tool frame), 3 rows [x, y, rz]",
+        "  level 2: tool_a (a's tool in the world), 3 rows [x, y, rz]",
         "  level 3: posture_b (posture of b.2), 1 row",
-        "  a.2: [-1.7, 3.14], band to [-1.5, 2.94], gain 20",
-        "hard bounds: on, 6 joints",
+        "  a.2: [-1.7, 3.14], thresholds [-1.5, 2.94], gain 20",
+        "hard bounds: on, 6 joints, speed bound 10 rad/s, 0 with an acceleration bound",
         "claims (1, checked by `dualarm reproduce`): small_relative_pose_kept",
     ] {
         assert!(text.contains(line), "no {line:?} in:\n{text}");

@@ -78,7 +78,7 @@ pub fn describe(scenario: &Scenario, controller: &Controller) -> String {
                 if let Some(limit) = limit {
                     let _ = writeln!(
                         out,
-                        "  {}: [{}, {}], band to [{}, {}], gain {}",
+                        "  {}: [{}, {}], thresholds [{}, {}], gain {}",
                         joint_name(rig, index),
                         num(limit.lower),
                         num(limit.upper),
@@ -106,17 +106,21 @@ pub fn describe(scenario: &Scenario, controller: &Controller) -> String {
             let speeds = bounds.joints.iter().map(|j| j.max_velocity);
             let slowest = speeds.clone().fold(f64::INFINITY, f64::min);
             let fastest = speeds.fold(0.0, f64::max);
-            let _ = writeln!(
+            let speeds = if slowest == fastest {
+                format!("speed bound {} rad/s", num(slowest))
+            } else {
+                format!("speed bounds {} to {} rad/s", num(slowest), num(fastest))
+            };
+            let _ =
+                writeln!(
                 out,
-                "hard bounds: on, {} joints, speed bounds {} to {} rad/s, {} with an acceleration \
-                 bound, latency {} periods{}",
+                "hard bounds: on, {} joints, {speeds}, {} with an acceleration bound, latency {} \
+                 periods{}",
                 bounds.joints.len(),
-                num(slowest),
-                num(fastest),
                 accelerated,
                 bounds.latency_periods,
                 if bounds.max_scale_rise_per_s.is_finite() {
-                    format!(", scales rise at most {}/s", bounds.max_scale_rise_per_s)
+                    format!(", scales rise at most {}/s", num(bounds.max_scale_rise_per_s))
                 } else {
                     String::new()
                 }
@@ -162,12 +166,16 @@ fn what(rig: &Rig, kind: &TaskKind) -> String {
     }
 }
 
-/// A task's rows: the components of a pose task, the joint count of a posture.
+/// A task's rows: how many, and the components of a pose task.
 fn rows(task: &Task) -> String {
+    let count = match &task.kind {
+        TaskKind::Posture { joints } => joints.len(),
+        _ => task.components.count(),
+    };
+    let plural = if count == 1 { "row" } else { "rows" };
     match &task.kind {
-        TaskKind::Posture { joints } if joints.len() == 1 => "1 row".to_string(),
-        TaskKind::Posture { joints } => format!("{} rows", joints.len()),
-        _ => format!("rows {}", task.components),
+        TaskKind::Posture { .. } => format!("{count} {plural}"),
+        _ => format!("{count} {plural} {}", task.components),
     }
 }
 

@@ -80,7 +80,7 @@ pub enum SimError {
         /// Where and what.
         divergence: Divergence,
     },
-    /// The run was stopped before its end by its progress callback ([`Simulation::run`]); nothing
+    /// The run was stopped by its progress callback ([`Simulation::run`]), at its end too; nothing
     /// of it is written ([`run_into_dir`]).
     #[error("scenario {scenario}: the run was stopped after {done} of {total} steps; nothing is written")]
     Stopped {

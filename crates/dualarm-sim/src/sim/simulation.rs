@@ -384,9 +384,9 @@ impl Simulation {
     /// if `log` is given, and calling `progress(done, total)` every 1000 steps and at the end
     /// ([`no_progress`] when there is nothing to show). A run that diverges
     /// ([`Simulation::step`]) is an error, [`SimError::Diverged`]; so is one whose `progress`
-    /// returns `ControlFlow::Break` before the last step ([`SimError::Stopped`]: e.g. Ctrl-C in
-    /// Python), with the log written up to there (the caller discards it: [`crate::sim::run_into_dir`]
-    /// writes nothing then).
+    /// returns `ControlFlow::Break`, at any call, the last included ([`SimError::Stopped`]: e.g.
+    /// Ctrl-C in Python), with the log written up to there (the caller discards it:
+    /// [`crate::sim::run_into_dir`] writes nothing then).
     pub fn run<W: Write>(
         &mut self,
         mut log: Option<&mut CsvLog<W>>,
@@ -415,8 +415,15 @@ impl Simulation {
                 divergence: d,
             });
         }
-        // The run is complete: a stop asked now has nothing left to stop.
-        let _ = progress(total, total);
+        // A stop asked at the last call is a stop too (nothing written): a caller that stops a
+        // run, e.g. on Ctrl-C, gets no output whenever it asks.
+        if progress(total, total).is_break() {
+            return Err(SimError::Stopped {
+                scenario: self.scenario.name.clone(),
+                done: total,
+                total,
+            });
+        }
         if let Some(log) = log {
             log.flush().map_err(SimError::Log)?;
         }

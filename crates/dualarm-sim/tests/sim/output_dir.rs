@@ -36,7 +36,8 @@ fn snapshot(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
 }
 
 /// A progress callback that stops the run (Ctrl-C in Python) leaves the directory as it was and
-/// nothing beside it, and says where it stopped; one that stops only at the end changes nothing.
+/// nothing beside it, and says where it stopped; at the last call too (a caller that stops gets no
+/// output, whenever it asks).
 #[test]
 fn a_run_stopped_by_its_progress_callback_writes_nothing() {
     let root = tempfile::tempdir().unwrap();
@@ -73,15 +74,29 @@ fn a_run_stopped_by_its_progress_callback_writes_nothing() {
     );
     assert_eq!(snapshot(&target), before);
     assert_eq!(names(root.path()), ["out"]);
-    // A stop asked at the very end has nothing left to stop: the run is written.
-    let outcome = run_into_dir(&long, &target, true, &mut |done, total| {
+    let e = run_into_dir(&long, &target, true, &mut |done, total| {
         if done == total {
             ControlFlow::Break(())
         } else {
             ControlFlow::Continue(())
         }
     })
-    .unwrap();
+    .unwrap_err();
+    assert!(
+        matches!(
+            e,
+            SimError::Stopped {
+                done: 3001,
+                total: 3001,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    assert_eq!(snapshot(&target), before);
+    assert_eq!(names(root.path()), ["out"]);
+    // Going on at every call writes the run.
+    let outcome = run_into_dir(&long, &target, true, &mut no_progress).unwrap();
     assert_eq!(outcome.summary.steps, 3001);
     assert_ne!(snapshot(&target), before);
 }

@@ -465,9 +465,12 @@ impl Controller {
 
     /// The joints (stacked indices) that level `level` (from 0) held at an edge of the velocity
     /// box in the last step, in the order it saturated them: as many as that step's
-    /// `levels[level].saturated`. Empty without hard bounds, when the command fitted the box, for a
-    /// level that fitted, and after a failed step (which sent no level's command); `None` for a
-    /// level the stack does not have. Valid until the next step; never allocates.
+    /// `levels[level].saturated`. Each is at its edge in the command after that level; a level
+    /// below may move it back inside, within the level's null space (the command sent may hold
+    /// fewer at an edge: `bounds.at_edge`). Empty without hard bounds, when the command fitted the
+    /// box, for a level that fitted without saturating a joint, and after a failed step (which
+    /// sent no level's command); `None` for a level the stack does not have. Valid until the next
+    /// step; never allocates.
     pub fn saturated_joints(&self, level: usize) -> Option<&[usize]> {
         if level >= self.level_count() {
             return None;

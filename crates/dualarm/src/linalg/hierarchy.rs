@@ -95,14 +95,18 @@ pub struct LevelReport {
     /// scaled to stay inside the box, or held at its limit ([`Hierarchy::solve_bounded_limited`])
     /// (1: the level fits; always 1 for [`Hierarchy::solve`]).
     pub scale: f64,
-    /// [`Hierarchy::solve_bounded`]: how many joints the level holds at an edge of the box
-    /// (which: [`Hierarchy::saturated_joints`]).
+    /// [`Hierarchy::solve_bounded`]: how many joints the level holds at an edge of the box in its
+    /// own solution, the command after it (which: [`Hierarchy::saturated_joints`]; a level below
+    /// may move such a joint back inside, within this level's null space).
     pub saturated: u16,
     /// [`Hierarchy::solve_bounded`]: the joint (index into the command) whose edge stopped the
     /// level's scale below its limit because no saturation could make room for it (its motion
     /// lies in what the level's own rows and the joints it holds determine: e.g. the base joint
-    /// of a square task), or `None` (the level fits, its scale was limited from outside, a level
-    /// above left it nothing, or it is held back by its saturated joints alone).
+    /// of a square task); at its edge in the command after this level, like the held joints. At
+    /// scale 0 it was at its edge already when the level started (a level above put it there).
+    /// `None` when the level fits, its scale was limited from outside (a rise limit, or the
+    /// check that drops a level that disturbs the ones above), or its saturated joints alone
+    /// hold it back. (`u16` like the other counts of this `Copy` report.)
     pub limiting_joint: Option<u16>,
 }
 
@@ -589,8 +593,8 @@ impl Hierarchy {
             reports[k].scale = outcome.scale;
             let saturated = bounded.saturated(&outcome);
             held[k * n..k * n + saturated.len()].copy_from_slice(saturated);
-            reports[k].saturated = saturated.len() as u16;
-            reports[k].limiting_joint = outcome.limiting.map(|j| j as u16);
+            reports[k].saturated = u16::try_from(saturated.len()).unwrap_or(u16::MAX);
+            reports[k].limiting_joint = outcome.limiting.and_then(|j| u16::try_from(j).ok());
             after[k * n..(k + 1) * n].copy_from_slice(x);
         }
         let mut bottom_scale = 1.0;
@@ -635,8 +639,11 @@ impl Hierarchy {
 
     /// The joints (indices into the command) that level `level` of the last
     /// [`Hierarchy::solve_bounded`] holds at an edge of the box, in the order it saturated them:
-    /// as many as its report's `saturated`. Empty after [`Hierarchy::solve`], for a level that
-    /// fits, one that a level above left nothing to, and a level beyond the last solve's.
+    /// as many as its report's `saturated`. They are at their edge in the level's own solution,
+    /// the command after it; a level below may move one back inside (within this level's null
+    /// space), so the command sent may hold fewer at an edge ([`BoundedSolve::at_edge`] counts
+    /// those). Empty after [`Hierarchy::solve`], for a level that fitted without saturating a
+    /// joint, for a level dropped by the final check, and for a level beyond the last solve's.
     pub fn saturated_joints(&self, level: usize) -> &[usize] {
         match self.reports.get(level) {
             Some(report) if level < self.levels_used => {

@@ -167,6 +167,14 @@ fn bounded_steps_allocate_nothing() {
                     let status = c.controller.step(&q, &mut qdot);
                     assert_eq!(status.outcome, dualarm::controller::StepOutcome::Ok);
                     *active += status.bounds.active as usize;
+                    // Reading which joints each level holds allocates nothing either.
+                    for (level, report) in status.levels().iter().enumerate() {
+                        let held = c
+                            .controller
+                            .saturated_joints(level)
+                            .map_or(0, <[usize]>::len);
+                        assert_eq!(held, report.saturated as usize);
+                    }
                     for i in 0..13 {
                         q[i] += qdot[i] * dt;
                     }

@@ -1009,11 +1009,12 @@ fn with_a_rise_limit_a_failed_step_does_not_restart_the_levels() {
     }
 }
 
-/// Each level names the joints it holds at an edge: as many as its count, each once; a level
-/// scaled below 1 names what holds it back (joints it holds, or the joint that stopped it, at an
-/// edge of the box); none after a failed step, and no list for a level the stack does not have.
-/// On the Jaco + LWR 4+ stack started off both targets, with a speed bound of 0.05 rad/s on every
-/// joint while the master's target moves at 0.1 m/s.
+/// Each level names the joints it holds at an edge: as many as its count, each once; in this run
+/// (no rise limit, no level dropped by the final check) every level scaled below 1 names what holds
+/// it back, joints it holds or the joint that stopped it; none after a failed step, and no list
+/// for a level the stack does not have. On the Jaco + LWR 4+ stack started off both targets, with
+/// a speed bound of 0.05 rad/s on every joint while the master's target moves at 0.1 m/s. (That
+/// they are at their edge in the level's own solution: `sns_qp.rs`.)
 #[test]
 fn each_level_names_the_joints_it_holds() {
     let arms = pair::experiment();
@@ -1048,11 +1049,6 @@ fn each_level_names_the_joints_it_holds() {
                 .unwrap();
             let status = c.controller.step(&q, &mut out);
             assert_eq!(status.outcome, StepOutcome::Ok, "{form:?} step {k}");
-            let (lower, upper) = c.controller.velocity_box().unwrap();
-            let at_edge = |j: usize| {
-                let tolerance = 1e-7 * (1.0 + out[j].abs());
-                (out[j] - lower[j]).abs() <= tolerance || (out[j] - upper[j]).abs() <= tolerance
-            };
             for (level, report) in status.levels().iter().enumerate() {
                 let held = c.controller.saturated_joints(level).unwrap();
                 let what = format!("{form:?} step {k} level {level}: {report:?}, {held:?}");
@@ -1067,7 +1063,7 @@ fn each_level_names_the_joints_it_holds() {
                     );
                 }
                 if let Some(j) = report.limiting_joint {
-                    assert!(report.scale < 1.0 && at_edge(j as usize), "{what}: {out:?}");
+                    assert!(report.scale < 1.0 && j < 13, "{what}");
                     limited_steps += 1;
                 }
                 held_steps += !held.is_empty() as usize;

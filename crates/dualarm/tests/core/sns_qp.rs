@@ -484,3 +484,159 @@ fn a_lent_factor_gives_the_command_of_a_factor_of_its_own() {
         "{compared} compared, {dependent} dependent"
     );
 }
+
+/// What a level of a multi-level stack reports holding is its own solution's: on random two- and
+/// three-level stacks (both forms, the exact inverse), each level's held joints and limiting joint
+/// are those of the same stack cut below it, and at their edge in that stack's command (the
+/// command after the level). A level below may move a held joint back inside the box, within the
+/// level's null space: how often is printed, not asserted (2026-12-15: about 3 % of the held
+/// joints of a level above the last).
+#[test]
+fn a_levels_held_and_limiting_joints_are_those_of_its_own_solution() {
+    let mut rng = Rng::new(0x4e1d_0b5e);
+    let (mut compared, mut held_seen, mut limiting_seen, mut moved_back) = (0, 0, 0, 0);
+    for trial in 0..2000 {
+        let n = 4 + below(&mut rng, 6);
+        let count = 2 + trial % 2;
+        let form = if trial % 4 < 2 {
+            HierarchyForm::Paper
+        } else {
+            HierarchyForm::Exact
+        };
+        let mut matrices = Vec::new();
+        let mut desired = Vec::new();
+        for _ in 0..count {
+            let m = 1 + below(&mut rng, 2);
+            let rows: Vec<Vec<f64>> = (0..m)
+                .map(|_| (0..n).map(|_| rng.range(-1.0, 1.0)).collect())
+                .collect();
+            let matrix = task_matrix(&rows, n, false);
+            let mut d = vec![0.0; matrix.height()];
+            for v in d.iter_mut().take(m) {
+                *v = rng.range(-3.0, 3.0);
+            }
+            matrices.push(matrix);
+            desired.push(d);
+        }
+        let shapes: Vec<LevelShape> = matrices.iter().map(TaskMatrix::shape).collect();
+        let levels: Vec<Level> = matrices
+            .iter()
+            .zip(&desired)
+            .map(|(m, d)| Level {
+                jacobian: m,
+                desired: d,
+                joint_velocity: None,
+            })
+            .collect();
+        let lo: Vec<f64> = (0..n).map(|_| -rng.range(0.2, 1.0)).collect();
+        let hi: Vec<f64> = (0..n).map(|_| rng.range(0.2, 1.0)).collect();
+        let bounds = VelocityBox {
+            lower: &lo,
+            upper: &hi,
+        };
+        let at_edge = |x: &[f64], j: usize| {
+            let t = 1e-7 * (1.0 + x[j].abs());
+            (x[j] - lo[j]).abs() <= t || (x[j] - hi[j]).abs() <= t
+        };
+        let mut full = Hierarchy::new(n, &shapes, form, InverseMethod::EXACT);
+        let mut out = vec![0.0; n];
+        full.solve_bounded(&levels, None, &bounds, &mut out)
+            .unwrap();
+        for k in 0..count {
+            let report = full.reports()[k];
+            let held = full.saturated_joints(k);
+            assert_eq!(held.len(), report.saturated as usize, "trial {trial}");
+            if held.is_empty() && report.limiting_joint.is_none() {
+                continue;
+            }
+            // The stack cut below level k: the same solve from the top, so the same level k when
+            // SNS runs in it too (its command without bounds may fit where the whole one did not).
+            let mut cut = Hierarchy::new(n, &shapes[..=k], form, InverseMethod::EXACT);
+            let mut after = vec![0.0; n];
+            let solve = cut
+                .solve_bounded(&levels[..=k], None, &bounds, &mut after)
+                .unwrap();
+            if !solve.active {
+                continue;
+            }
+            compared += 1;
+            let what =
+                format!("trial {trial} ({form:?}) level {k} of {count}: {report:?} {held:?}");
+            assert_eq!(cut.saturated_joints(k), held, "{what}");
+            assert_eq!(
+                cut.reports()[k].limiting_joint,
+                report.limiting_joint,
+                "{what}"
+            );
+            for &j in held {
+                assert!(
+                    at_edge(&after, j),
+                    "{what}: joint {j} at {} after the level",
+                    after[j]
+                );
+                held_seen += 1;
+                moved_back += !at_edge(&out, j) as usize;
+            }
+            if let Some(j) = report.limiting_joint {
+                assert!(report.scale < 1.0, "{what}");
+                assert!(
+                    at_edge(&after, j.into()),
+                    "{what}: limiting joint {j} off its edge"
+                );
+                limiting_seen += 1;
+            }
+        }
+    }
+    eprintln!(
+        "{compared} levels compared with their cut stack: {held_seen} held joints ({moved_back} \
+         moved back inside by a level below), {limiting_seen} limiting joints"
+    );
+    assert!(compared >= 1000 && held_seen >= 1000 && limiting_seen >= 500);
+}
+
+/// A level that the level above leaves no room (level 1, `q̇₀ + q̇₁ = 3` in [−1, 1]², ends at the
+/// corner (1, 1)) is stopped at scale 0 by a joint that the level above put at its edge: that joint
+/// is its limiting joint, and it holds none.
+#[test]
+fn a_level_left_no_room_names_the_joint_already_at_its_edge() {
+    for form in [HierarchyForm::Paper, HierarchyForm::Exact] {
+        let first = task_matrix(&[vec![1.0, 1.0]], 2, false);
+        let second = task_matrix(&[vec![1.0, -1.0]], 2, false);
+        let mut d1 = vec![0.0; first.height()];
+        d1[0] = 3.0;
+        let mut d2 = vec![0.0; second.height()];
+        d2[0] = 1.0;
+        let mut h = Hierarchy::new(
+            2,
+            &[first.shape(), second.shape()],
+            form,
+            InverseMethod::EXACT,
+        );
+        let levels = [
+            Level {
+                jacobian: &first,
+                desired: &d1,
+                joint_velocity: None,
+            },
+            Level {
+                jacobian: &second,
+                desired: &d2,
+                joint_velocity: None,
+            },
+        ];
+        let bounds = VelocityBox {
+            lower: &[-1.0, -1.0],
+            upper: &[1.0, 1.0],
+        };
+        let mut out = [0.0; 2];
+        h.solve_bounded(&levels, None, &bounds, &mut out).unwrap();
+        assert!(
+            (out[0] - 1.0).abs() < 1e-12 && (out[1] - 1.0).abs() < 1e-12,
+            "{out:?}"
+        );
+        let report = h.reports()[1];
+        assert_eq!((report.scale, report.saturated), (0.0, 0), "{form:?}");
+        let j = usize::from(report.limiting_joint.expect("a limiting joint"));
+        assert!((out[j] - 1.0).abs() < 1e-12, "{form:?}: joint {j}");
+    }
+}
