@@ -6,7 +6,7 @@
 
 use crate::error::{bail, Result};
 
-use dualarm::controller::smooth_activation;
+use dualarm::controller::{smooth_activation, MAX_LEVELS};
 
 use super::csv::RunLog;
 use super::figure::{
@@ -805,8 +805,10 @@ pub fn soft_hard_comparison(
         });
     }
     panels.push(panel);
-    // The hard run's scale factors over time, from its log's `level<i>_scale` columns.
-    let scales: Vec<(usize, &[f64])> = (1..)
+    // The hard run's scale factors over time, from its log's `level<i>_scale` columns (from
+    // `level2_scale` in a run without relative tasks: it has no level 1).
+    let scales: Vec<(usize, &[f64])> = (1..=MAX_LEVELS)
+        .skip_while(|i| hard_log.column(&format!("level{i}_scale")).is_none())
         .map_while(|i| hard_log.column(&format!("level{i}_scale")).map(|c| (i, c)))
         .collect();
     let with_scales = !scales.is_empty();

@@ -422,12 +422,16 @@ pub(crate) fn build(file: ScenarioFile, path: &Path, options: &LoadOptions) -> R
         None => 1,
         Some(v) => b.whole(v, ranges::EVERY_STEPS, "log.every_steps")? as usize,
     };
+    let coordination = match c.coordination {
+        CoordinationName::Relative => crate::scenario::Coordination::Relative,
+        CoordinationName::Independent => crate::scenario::Coordination::Independent,
+    };
     let context = Names {
         rig: &rig,
         limits: &controller.joint_limits,
         master,
         tasks: &tasks,
-        levels: super::level_count(&controller),
+        levels: super::run_levels(&controller, coordination),
     };
     let expectations = b.expectations(&file.expect, &context, &dir)?;
 
@@ -451,10 +455,7 @@ pub(crate) fn build(file: ScenarioFile, path: &Path, options: &LoadOptions) -> R
         steps,
         log_every_steps,
         expectations,
-        coordination: match c.coordination {
-            CoordinationName::Relative => crate::scenario::Coordination::Relative,
-            CoordinationName::Independent => crate::scenario::Coordination::Independent,
-        },
+        coordination,
     })
 }
 
@@ -464,8 +465,8 @@ struct Names<'a> {
     limits: &'a [Option<JointLimit>],
     master: usize,
     tasks: &'a [ExtraTask],
-    /// The number of priority levels.
-    levels: usize,
+    /// The priority levels the run's stack has, as the file numbers them.
+    levels: std::ops::RangeInclusive<usize>,
 }
 
 /// Where an arm's initial joints come from, for the messages of a start outside its ranges.
@@ -1426,13 +1427,19 @@ impl Builder<'_> {
                 return Err(self.invalid(key, format!("no task '{task}' under [[tasks]]")));
             }
             Metric::Level { level, .. } | Metric::LevelScale { level }
-                if *level == 0 || *level > names.levels =>
+                if !names.levels.contains(level) =>
             {
+                let without = if *names.levels.start() > 1 {
+                    " (coordination = \"independent\": no relative tasks, no level 1)"
+                } else {
+                    ""
+                };
                 return Err(self.invalid(
                     key,
                     format!(
-                        "no level {level}: the stack has levels 1 to {}",
-                        names.levels
+                        "no level {level}: the stack has levels {} to {}{without}",
+                        names.levels.start(),
+                        names.levels.end()
                     ),
                 ));
             }

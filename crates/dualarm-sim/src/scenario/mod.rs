@@ -24,6 +24,7 @@ pub mod reference;
 pub mod response;
 pub mod schema;
 
+use std::ops::RangeInclusive;
 use std::path::{Path, PathBuf};
 
 pub use error::ScenarioError;
@@ -155,6 +156,22 @@ pub fn level_count(controller: &CooperativeConfig) -> usize {
     2 + controller.lower_levels.len()
 }
 
+/// The levels a run's stack has, numbered as the scenario file numbers them (the `level` of
+/// `[[tasks]]`, the summary's `levels`, the log's `level<i>_scale`, the claims' `level_<i>_…`):
+/// 1 to [`level_count`] with the relative tasks; without them (`coordination = "independent"`)
+/// from 2, the level of the arms' own world poses (the master's, the held arms' beside it), since
+/// that stack has no level 1.
+pub fn run_levels(
+    controller: &CooperativeConfig,
+    coordination: Coordination,
+) -> RangeInclusive<usize> {
+    let first = match coordination {
+        Coordination::Relative => 1,
+        Coordination::Independent => 2,
+    };
+    first..=level_count(controller)
+}
+
 impl Scenario {
     /// Reads and validates a scenario file, with the default [`LoadOptions`].
     pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
@@ -219,6 +236,12 @@ impl Scenario {
     /// same internal wrench, so the two-arm (paper's) format has none.
     pub fn has_per_arm_figures(&self) -> bool {
         self.rig.arm_count() > 2
+    }
+
+    /// The levels of the stack this scenario runs, numbered as the file numbers them
+    /// ([`run_levels`]).
+    pub fn levels(&self) -> RangeInclusive<usize> {
+        run_levels(&self.controller, self.coordination)
     }
 
     /// The held arms (every arm but the master), in rig order.

@@ -26,8 +26,10 @@
 //! * with hard joint bounds only (`controller.hard_bounds`), last: `bounds_active` (1 when the
 //!   command without bounds left the box, so that saturation in the null space ran), `at_edge` (the
 //!   number of joints at an edge of the box in the command sent) and `level<i>_scale` for every
-//!   level i from 1 (its scale factor: 1 when the level is met inside the box, less when it was
-//!   scaled; 0 in a failed step, whose command is zero). The paper's cases run without hard
+//!   level i of the stack, numbered as the file numbers it (from 1; from 2 with
+//!   `coordination = "independent"`, which has no level 1) (its scale factor: 1 when the level is
+//!   met inside the box, less when it was scaled; 0 in a failed step, whose command is zero). The
+//!   paper's cases run without hard
 //!   bounds: their logs are unchanged.
 //!
 //! Numbers are written in the shortest form that reads back to the same `f64`. A row is built in a
@@ -35,7 +37,7 @@
 
 use std::io::{self, Write};
 
-use crate::scenario::{level_count, ExtraTaskKind, Scenario};
+use crate::scenario::{ExtraTaskKind, Scenario};
 use crate::sim::wrench::InternalWrench;
 use crate::sim::Simulation;
 use dualarm::controller::StepOutcome;
@@ -170,7 +172,7 @@ impl<W: Write> CsvLog<W> {
             self.push(status.bounds.at_edge as f64);
             // Every level has its column; a failed step (zero command) did nothing of any.
             let failed = status.outcome != StepOutcome::Ok;
-            for i in 0..level_count(&scenario.controller) {
+            for i in 0..scenario.levels().count() {
                 let scale = status.levels().get(i).map_or(0.0, |l| l.scale);
                 self.push(if failed { 0.0 } else { scale });
             }
@@ -268,7 +270,7 @@ pub fn header(scenario: &Scenario) -> String {
     }
     if scenario.controller.bounds.is_some() {
         cols.extend(["bounds_active".to_string(), "at_edge".to_string()]);
-        cols.extend((1..=level_count(&scenario.controller)).map(|i| format!("level{i}_scale")));
+        cols.extend(scenario.levels().map(|i| format!("level{i}_scale")));
     }
     let mut line = cols.join(",");
     line.push('\n');

@@ -3,7 +3,7 @@
 
 use serde::Serialize;
 
-use crate::scenario::{level_count, LimitedJoint, Metric, Scenario, TaskError};
+use crate::scenario::{Coordination, LimitedJoint, Metric, Scenario, TaskError};
 use crate::sim::simulation::FailedStep;
 use crate::sim::wrench::InternalWrenchSummary;
 use crate::sim::SimError;
@@ -144,9 +144,11 @@ pub struct Summary {
     /// Steps whose controller outcome was not `Ok` (the command was zero).
     pub failed_steps: usize,
     /// The smallest singular value of the relative task's Jacobian over the steps that succeeded
-    /// (an estimate with the damped inverse); 0 if none did.
+    /// (an estimate with the damped inverse); 0 if none did. With `coordination = "independent"`
+    /// (no relative task), of the level of the arms' own world poses.
     pub min_relative_singular_value: f64,
-    /// The largest damping λ the inverse applied at level 1 or 2 (0: never near a singularity).
+    /// The largest damping λ the inverse applied at level 1 or 2 (0: never near a singularity);
+    /// with `coordination = "independent"`, at the level of the arms' own world poses (level 2).
     pub max_damping: f64,
     /// Whether the controller kept hard joint bounds (`controller.hard_bounds`).
     pub hard_bounds: bool,
@@ -179,7 +181,9 @@ pub struct Summary {
     pub relative_tasks: Vec<RelativeTaskSummary>,
     /// Per task below level 2.
     pub tasks: Vec<TaskSummary>,
-    /// Per priority level: how well the commands met it.
+    /// Per priority level of the stack run, numbered as the scenario file numbers them
+    /// ([`Scenario::levels`]: from 2 with `coordination = "independent"`): how well the commands
+    /// met it.
     pub levels: Vec<LevelSummary>,
     /// Physics runs only (`[robot] model = "mujoco"`; the keys are absent otherwise).
     #[serde(flatten, skip_serializing_if = "Option::is_none")]
@@ -218,7 +222,7 @@ pub struct ArmInternalWrench {
 /// (measured on the command sent, after any scaling).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct LevelSummary {
-    /// The level, from 1.
+    /// The level, as the scenario file numbers it (from 1; from 2 without relative tasks).
     pub level: usize,
     /// Its task rows.
     pub rows: usize,
@@ -488,6 +492,9 @@ pub(crate) struct Accumulator {
     first_failed: Option<FailedStep>,
     min_sigma: f64,
     max_damping: f64,
+    /// The stack's levels that stand for the file's levels 1 and 2 (`max_damping`): both with the
+    /// relative tasks, the one level of the arms' own poses without them.
+    top_levels: usize,
     joints: Vec<JointTrack>,
     /// Per joint, with hard bounds (empty without).
     bounds: Vec<BoundTrack>,
@@ -551,6 +558,10 @@ impl Accumulator {
             first_failed: None,
             min_sigma: f64::INFINITY,
             max_damping: 0.0,
+            top_levels: match scenario.coordination {
+                Coordination::Relative => 2,
+                Coordination::Independent => 1,
+            },
             joints: scenario
                 .limited_joints()
                 .into_iter()
@@ -566,7 +577,8 @@ impl Accumulator {
             max_relative: vec![[0.0; 2]; scenario.rig.arm_count()],
             max_task: vec![[0.0; 3]; scenario.tasks.len()],
             final_task: vec![[0.0; 3]; scenario.tasks.len()],
-            levels: (1..=level_count(&scenario.controller))
+            levels: scenario
+                .levels()
                 .map(|level| LevelSummary {
                     level,
                     rows: 0,
@@ -619,12 +631,12 @@ impl Accumulator {
                 summary.steps_scaled += (report.scale < 1.0) as usize;
             }
             self.saturated_steps += status.bounds.active as usize;
-            let [relative, arm_a] = [status.levels[0], status.levels[1]];
+            // Level 1 is the relative tasks' (the arms' own poses' without them).
+            let relative = status.levels[0];
             self.min_sigma = self.min_sigma.min(relative.inverse.smallest_singular_value);
-            self.max_damping = self
-                .max_damping
-                .max(relative.inverse.damping)
-                .max(arm_a.inverse.damping);
+            for level in &status.levels[..self.top_levels] {
+                self.max_damping = self.max_damping.max(level.inverse.damping);
+            }
         }
         self.max_rel_pos = self.max_rel_pos.max(errors.relative_position_m);
         self.max_rel_ori = self.max_rel_ori.max(errors.relative_orientation_rad);

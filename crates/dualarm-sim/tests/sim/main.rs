@@ -11,6 +11,7 @@ mod lower_levels;
 #[cfg(feature = "mujoco")]
 mod mujoco;
 mod output_dir;
+mod own_arms;
 mod paper_claims;
 mod physics_files;
 mod scenario_files;
