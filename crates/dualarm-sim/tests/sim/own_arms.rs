@@ -4,6 +4,8 @@
 
 use std::path::PathBuf;
 
+use dualarm::kinematics::KinematicsData;
+use dualarm::model::{load_model, ChainSelection};
 use dualarm_sim::scenario::Scenario;
 use dualarm_sim::sim::{run_summary, CsvLog, Simulation};
 
@@ -42,6 +44,140 @@ fn last_row(scenario: &Scenario) -> Vec<(String, f64)> {
     let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
     let last = lines.last().unwrap().split(',').map(|v| v.parse().unwrap());
     header.into_iter().zip(last).collect()
+}
+
+/// The tool poses of the fixtures' arms at random configurations, computed from the files by an
+/// independent forward kinematics (a short Python script: URDF origins times
+/// `Rot(axis, q)`, the DH rows as printed; it and this loader agreed to 6e-16 m and 6e-16 in the
+/// rotation over 200 random configurations, and the hand-written URDFs with the arms' published
+/// DH tables to 4e-16).
+#[test]
+fn the_fixtures_forward_kinematics_match_an_independent_computation() {
+    type Reference = (&'static str, &'static [f64], [f64; 3], [[f64; 3]; 3]);
+    const POSES: [Reference; 6] = [
+        (
+            "ur5.urdf",
+            &[-2.2853, 0.0151, 0.0709, 2.16, -2.3842, -1.6603],
+            [
+                -0.4719838983270445,
+                -0.6194557279120749,
+                0.15234731901543236,
+            ],
+            [
+                [-0.8302917171628899, -0.529210809666272, 0.1747901122577259],
+                [0.151717918540105, -0.516398218087136, -0.8428016098408264],
+                [0.5362810248410415, -0.6732524038492543, 0.5090519257469152],
+            ],
+        ),
+        (
+            "ur5.urdf",
+            &[0.6062, 0.3394, 1.7002, 0.2869, 1.3832, 1.6087],
+            [
+                0.01058579295267971,
+                0.15883062190073297,
+                -0.3961976307332266,
+            ],
+            [
+                [
+                    -0.6599729685596895,
+                    -0.6149098022863205,
+                    -0.43164987643078156,
+                ],
+                [-0.2306113488274986, -0.3810015274254852, 0.895352579653071],
+                [-0.7150203399641669, 0.6904518601261387, 0.10964553016827448],
+            ],
+        ),
+        (
+            "panda.urdf",
+            &[1.4546, 0.305, -1.507, -1.2003, -2.2556, 2.4471, -0.2917],
+            [0.6175910995627003, 0.11142336873552261, 0.9574804980932089],
+            [
+                [0.5732857668758728, 0.5903324622895396, 0.5681998006552903],
+                [
+                    -0.5168166026693003,
+                    0.7986498498373966,
+                    -0.30831642278682875,
+                ],
+                [
+                    -0.6358018784990377,
+                    -0.11690167373426791,
+                    0.7629482092352153,
+                ],
+            ],
+        ),
+        (
+            "panda.urdf",
+            &[1.8239, 0.6529, 1.0395, -2.384, -1.4399, 2.9394, 2.4877],
+            [
+                -0.5318682451786568,
+                0.025427513583953613,
+                0.13058765395975808,
+            ],
+            [
+                [-0.6616439903580387, 0.6090269450542166, -0.4373938845263157],
+                [0.7233105263981443, 0.6721432567037121, -0.15825714792503706],
+                [
+                    0.19760848267402664,
+                    -0.42108149171586257,
+                    -0.8852351466755107,
+                ],
+            ],
+        ),
+        (
+            "rail_irb120.toml",
+            &[1.1103, 2.8778, 0.0522, -0.982, -0.8914, 0.2406, -1.2473],
+            [
+                -0.3827453497224147,
+                -1.7554089343733714,
+                -0.22864979598618898,
+            ],
+            [
+                [-0.5281085823083544, 0.4697260086739131, -0.7074311288510952],
+                [0.8126395933664969, 0.5212958146662309, -0.2605140397456632],
+                [
+                    0.24641066654143562,
+                    -0.7124662450858605,
+                    -0.6570187463290983,
+                ],
+            ],
+        ),
+        (
+            "rail_irb120.toml",
+            &[0.4149, 2.1683, 0.7832, 0.5923, -2.6544, 0.8833, -0.8187],
+            [0.236103918280418, -1.1292651431057052, -0.27636188492592995],
+            [
+                [-0.40694866817566633, -0.623730549138855, 0.6673477231106685],
+                [-0.9131554739776961, 0.2592030031615296, -0.3145804881053703],
+                [
+                    0.023234926611037487,
+                    -0.7374103370735905,
+                    -0.6750452821569775,
+                ],
+            ],
+        ),
+    ];
+    for (file, q, position, rotation) in POSES {
+        let selection = ChainSelection {
+            base_link: None,
+            tip_link: (file == "panda.urdf").then(|| "panda_hand_tcp".to_string()),
+        };
+        let model = load_model(&fixture(file), &selection).unwrap();
+        let mut data = KinematicsData::new(&model);
+        data.update(&model, q).unwrap();
+        let pose = data.base_from_tool();
+        let rot = pose.rotation.matrix();
+        for i in 0..3 {
+            let dp = (pose.translation.vector[i] - position[i]).abs();
+            assert!(dp < 1e-12, "{file} at {q:?}: position[{i}] off by {dp:e} m");
+            for j in 0..3 {
+                let dr = (rot[(i, j)] - rotation[i][j]).abs();
+                assert!(
+                    dr < 1e-12,
+                    "{file} at {q:?}: rotation[{i}][{j}] off by {dr:e}"
+                );
+            }
+        }
+    }
 }
 
 #[test]
