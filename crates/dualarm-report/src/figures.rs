@@ -28,6 +28,8 @@ pub struct Limited {
     pub joint: usize,
     /// Limits and thresholds, when the summary has them.
     pub lines: Option<LimitLines>,
+    /// The unit of its position: `rad`, or `m` for a prismatic joint.
+    pub unit: &'static str,
 }
 
 impl Limited {
@@ -60,6 +62,7 @@ pub fn limited_joints(log: &RunLog, summary: &RunSummary) -> Vec<Limited> {
             let lines = summary.limit(&arm, joint).cloned();
             if in_log || lines.is_some() {
                 out.push(Limited {
+                    unit: summary.unit(&arm, joint),
                     arm: arm.clone(),
                     joint,
                     lines,
@@ -83,10 +86,33 @@ fn with_near_bounds(limited: &[Limited], summary: &RunSummary) -> Vec<Limited> {
                 arm: lines.arm.clone(),
                 joint: lines.joint,
                 lines: Some(lines.clone()),
+                unit: summary.unit(&lines.arm, lines.joint),
             });
         }
     }
     out
+}
+
+/// The unit of a panel of these joints' values (`per`: `""` for positions, `"/s"` for
+/// velocities): rad when none is prismatic, m when all are, else both, the prismatic ones named
+/// (`rad/s; m/s: q_C1`).
+fn unit_label<'a>(
+    joints: impl Iterator<Item = (&'a str, usize, &'static str)>,
+    per: &str,
+) -> String {
+    let (mut revolute, mut prismatic) = (false, Vec::new());
+    for (arm, joint, unit) in joints {
+        if unit == "m" {
+            prismatic.push(joint_name(arm, joint));
+        } else {
+            revolute = true;
+        }
+    }
+    match (revolute, prismatic.is_empty()) {
+        (_, true) => format!("rad{per}"),
+        (false, false) => format!("m{per}"),
+        (true, false) => format!("rad{per}; m{per}: {}", prismatic.join(", ")),
+    }
 }
 
 /// Every figure of the run but Fig. 3, and the notes on what was left out.
@@ -96,9 +122,11 @@ pub fn run_figures(log: &RunLog, summary: &RunSummary) -> (Vec<Figure>, Vec<Stri
     let mut notes = Vec::new();
     let builders: [(&str, &dyn Fn() -> Result<Figure>); 6] = [
         ("fig2a_activation", &|| activation(&limited)),
-        ("fig4_joint_space", &|| joint_space(log, &limited)),
+        ("fig4_joint_space", &|| joint_space(log, &limited, summary)),
         ("fig5_cartesian_paths", &|| cartesian_paths(log)),
-        ("fig6_joint_velocities", &|| joint_velocities(log, &limited)),
+        ("fig6_joint_velocities", &|| {
+            joint_velocities(log, &limited, summary)
+        }),
         ("fig9_errors", &|| errors(log)),
         ("fig10_joint_limits", &|| {
             joint_limits(log, &with_near_bounds(&limited, summary))
@@ -366,7 +394,13 @@ fn activation(limited: &[Limited]) -> Result<Figure> {
         x_label: if normalised {
             "α / β, distance to the limit over the band".into()
         } else {
-            "α, distance to the limit (rad)".into()
+            format!(
+                "α, distance to the limit ({})",
+                unit_label(
+                    limited.iter().map(|l| (l.arm.as_str(), l.joint, l.unit)),
+                    ""
+                )
+            )
         },
         y_label: "activation w".into(),
         x_range: Some((lo, hi)),
@@ -425,7 +459,7 @@ fn activation(limited: &[Limited]) -> Result<Figure> {
 
 /// Fig. 4: for each limited joint, the path in the plane of it and its neighbour of the same arm
 /// (joints 1-2, 3-4, ... as in the paper's q_A1-q_A2 plane), with limits and thresholds.
-fn joint_space(log: &RunLog, limited: &[Limited]) -> Result<Figure> {
+fn joint_space(log: &RunLog, limited: &[Limited], summary: &RunSummary) -> Result<Figure> {
     if limited.is_empty() {
         bail!("the run has no limited joint");
     }
@@ -456,8 +490,8 @@ fn joint_space(log: &RunLog, limited: &[Limited]) -> Result<Figure> {
         let (xn, yn) = (joint_name(arm, i), joint_name(arm, k));
         let mut panel = Panel {
             title: format!("Arm {}: plane {xn}–{yn}", arm.to_uppercase()),
-            x_label: format!("{xn} (rad)"),
-            y_label: format!("{yn} (rad)"),
+            x_label: format!("{xn} ({})", summary.unit(arm, i)),
+            y_label: format!("{yn} ({})", summary.unit(arm, k)),
             ..Panel::default()
         };
         panel.series.push(Series::line(
@@ -600,7 +634,7 @@ fn axis_name(i: usize) -> &'static str {
 
 /// Fig. 6: the commanded joint velocities of each arm, and the repulsive velocities q̇⁺ of its
 /// limited joints (eq. 13-14, before projection).
-fn joint_velocities(log: &RunLog, limited: &[Limited]) -> Result<Figure> {
+fn joint_velocities(log: &RunLog, limited: &[Limited], summary: &RunSummary) -> Result<Figure> {
     let t = log.time();
     let spans = critical_spans(log);
     let mut totals = Vec::new();
@@ -610,7 +644,13 @@ fn joint_velocities(log: &RunLog, limited: &[Limited]) -> Result<Figure> {
         let mut total = Panel {
             title: format!("Arm {upper}: commanded joint velocities"),
             x_label: "time (s)".into(),
-            y_label: "joint velocity (rad/s)".into(),
+            y_label: format!(
+                "joint velocity ({})",
+                unit_label(
+                    (1..=log.joints(&arm)).map(|j| (arm.as_str(), j, summary.unit(&arm, j))),
+                    "/s"
+                )
+            ),
             x_tight: true,
             spans: spans.clone(),
             span_label: SPAN_LABEL.into(),
@@ -628,7 +668,17 @@ fn joint_velocities(log: &RunLog, limited: &[Limited]) -> Result<Figure> {
         let mut rep = Panel {
             title: format!("Arm {upper}: repulsive velocities (eq. 13-14, before projection)"),
             x_label: "time (s)".into(),
-            y_label: "repulsive velocity (rad/s)".into(),
+            y_label: format!(
+                "repulsive velocity ({})",
+                unit_label(
+                    limited.iter().filter(|l| l.arm == arm).map(|l| (
+                        l.arm.as_str(),
+                        l.joint,
+                        l.unit
+                    )),
+                    "/s"
+                )
+            ),
             x_tight: true,
             spans: spans.clone(),
             span_label: SPAN_LABEL.into(),
@@ -939,7 +989,7 @@ fn joint_limits(log: &RunLog, limited: &[Limited]) -> Result<Figure> {
         let mut panel = Panel {
             title: format!("{name}: arm {}, joint {}", l.arm.to_uppercase(), l.joint),
             x_label: "time (s)".into(),
-            y_label: format!("{name} (rad)"),
+            y_label: format!("{name} ({})", l.unit),
             x_tight: true,
             spans,
             span_label: format!("{name} past its threshold"),

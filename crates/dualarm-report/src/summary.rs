@@ -8,6 +8,8 @@
 use std::path::{Path, PathBuf};
 
 use crate::error::{Context, Result};
+use dualarm::model::JointKind;
+use dualarm_sim::scenario::Scenario;
 use serde_json::Value;
 
 /// One limited joint.
@@ -88,6 +90,10 @@ pub struct RunSummary {
     pub near_bounds: Vec<LimitLines>,
     /// The scenario file, when the summary names an existing one.
     pub scenario_path: Option<PathBuf>,
+    /// The joints whose variable is a length (prismatic: m, m/s), by arm and number from 1: from
+    /// `bounded_joints[].unit` (hard bounds), else from the scenario file's models; every other
+    /// joint is revolute (rad), as is every joint when neither says.
+    pub prismatic: Vec<(String, usize)>,
     /// Things the reader of the figures should know (printed on stderr).
     pub notes: Vec<String>,
 }
@@ -170,11 +176,21 @@ impl RunSummary {
         let scenario_path = scenario_file(&json, run_dir);
         Ok(RunSummary {
             near_bounds: near_bounds(&json),
+            prismatic: prismatic_joints(&json, scenario_path.as_deref()),
             json,
             limits,
             scenario_path,
             notes,
         })
+    }
+
+    /// The unit of a joint's position: `"m"` for a prismatic joint, else `"rad"`.
+    pub fn unit(&self, arm: &str, joint: usize) -> &'static str {
+        if self.prismatic.iter().any(|(a, j)| a == arm && *j == joint) {
+            "m"
+        } else {
+            "rad"
+        }
     }
 
     /// A number of the summary, by key.
@@ -193,6 +209,36 @@ impl RunSummary {
             .iter()
             .find(|l| l.arm == arm && l.joint == joint)
     }
+}
+
+/// The prismatic joints of a run (see [`RunSummary::prismatic`]): the `bounded_joints` whose
+/// `unit` is `m`; without that list, those of the scenario file's models (none when it does not
+/// load).
+fn prismatic_joints(json: &Value, scenario: Option<&Path>) -> Vec<(String, usize)> {
+    if let Some(list) = json.get("bounded_joints").and_then(Value::as_array) {
+        return list
+            .iter()
+            .filter(|e| e.get("unit").and_then(Value::as_str) == Some("m"))
+            .filter_map(|e| {
+                let arm = e.get("arm").and_then(Value::as_str)?.to_lowercase();
+                let joint = e.get("joint").and_then(Value::as_u64)? as usize;
+                Some((arm, joint))
+            })
+            .collect();
+    }
+    let Some(scenario) = scenario.and_then(|p| Scenario::load(p).ok()) else {
+        return Vec::new();
+    };
+    let rig = &scenario.rig;
+    let mut out = Vec::new();
+    for (i, arm) in rig.arms().iter().enumerate() {
+        for (j, joint) in arm.model.joints().iter().enumerate() {
+            if joint.kind == JointKind::Prismatic {
+                out.push((rig.names()[i].clone(), j + 1));
+            }
+        }
+    }
+    out
 }
 
 /// The scenario file of the run: `scenario_path`, or `scenario` when it names an existing file

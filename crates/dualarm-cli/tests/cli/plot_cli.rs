@@ -919,3 +919,62 @@ fn plot_needs_a_run_directory_or_report() {
         "Usage: dualarm plot [--out <FIGDIR>] <RUN_DIR>\n       dualarm plot --report <OUT_DIR>"
     );
 }
+
+/// Regression: a prismatic joint (a linear rail, its variable in m) was labelled in rad in every
+/// figure. The user's own cell of `crates/dualarm-sim/tests/sim/fixtures/own_arms/` (arm C on a
+/// rail, its joint 1 limited), run with hard bounds (the units from `bounded_joints`) and without
+/// (from the scenario's models).
+#[test]
+fn a_prismatic_joint_is_drawn_in_metres() {
+    let fixtures =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../dualarm-sim/tests/sim/fixtures/own_arms");
+    let tmp = tempfile::tempdir().unwrap();
+    for file in ["ur5.urdf", "panda.urdf", "rail_irb120.toml"] {
+        std::fs::copy(fixtures.join(file), tmp.path().join(file)).unwrap();
+    }
+    let text = std::fs::read_to_string(fixtures.join("three_arms.toml")).unwrap();
+    let soft = text
+        .replacen("hard_bounds = true", "hard_bounds = false", 1)
+        .replacen("max_joint_acceleration = 20.0\n", "", 1)
+        .replacen("max_velocity = 0.1\n", "", 1);
+    assert_ne!(soft, text);
+    for (name, text) in [("hard", text.clone()), ("soft", soft)] {
+        let scenario = tmp.path().join(format!("{name}.toml"));
+        std::fs::write(&scenario, text).unwrap();
+        let run = tmp.path().join(name);
+        let out = dualarm(&[
+            "run",
+            scenario.to_str().unwrap(),
+            "--out",
+            run.to_str().unwrap(),
+        ]);
+        assert!(out.status.success(), "{name}: {}", stderr(&out));
+        let out = dualarm(&["plot", run.to_str().unwrap()]);
+        assert!(out.status.success(), "{name}: {}", stderr(&out));
+        let svg = |stem: &str| {
+            std::fs::read_to_string(run.join("figures").join(format!("{stem}.svg"))).unwrap()
+        };
+        let limits = svg("fig10_joint_limits");
+        assert!(
+            limits.contains("q_C1 (m)") && limits.contains("q_A3 (rad)"),
+            "{name}"
+        );
+        assert!(!limits.contains("q_C1 (rad)"), "{name}");
+        let velocities = svg("fig6_joint_velocities");
+        assert!(
+            velocities.contains("joint velocity (rad/s; m/s: q_C1)"),
+            "{name}"
+        );
+        assert!(velocities.contains("repulsive velocity (m/s)"), "{name}");
+        let space = svg("fig4_joint_space");
+        assert!(
+            space.contains("q_C1 (m)") && space.contains("q_C2 (rad)"),
+            "{name}"
+        );
+        let activation = svg("fig2a_activation");
+        assert!(
+            activation.contains("distance to the limit (rad; m: q_C1)"),
+            "{name}"
+        );
+    }
+}

@@ -20,7 +20,7 @@ use dualarm::controller::{
 use dualarm::kinematics::{Arm, KinematicsData, Rig, RigData};
 use dualarm::linalg::{HierarchyForm, InverseMethod};
 use dualarm::model::dh::XyzRpy;
-use dualarm::model::{load_model, ChainSelection, ModelError, SerialChain};
+use dualarm::model::{load_model, ChainSelection, JointKind, ModelError, SerialChain};
 use dualarm::spatial::{unit_vector, Component, Components, OrientationError, Pose};
 
 type Result<T> = std::result::Result<T, ScenarioError>;
@@ -1556,13 +1556,19 @@ impl Builder<'_> {
                             ),
                         ));
                     }
-                    self.limited_joint(arm, *joint, names, &format!("{key}.joint"))?;
+                    let index = self.limited_joint(arm, *joint, names, &format!("{key}.joint"))?;
+                    let unit =
+                        match names.rig.arms()[index].model.joints()[*joint as usize - 1].kind {
+                            JointKind::Revolute => "rad",
+                            JointKind::Prismatic => "m",
+                        };
                     (
                         id,
                         paper,
                         Check::JointMargin {
                             arm: arm.clone(),
                             joint: *joint as usize,
+                            unit,
                             bounds: self.bounds(
                                 *min_rad,
                                 *max_rad,

@@ -389,12 +389,15 @@ pub enum Check {
         /// Bounds.
         bounds: Bounds,
     },
-    /// The smallest margin of a limited joint (rad; negative: the limit was crossed).
+    /// The smallest margin of a limited joint (rad, or m for a prismatic joint; negative: the
+    /// limit was crossed).
     JointMargin {
         /// The arm's name.
         arm: String,
         /// Joint number from 1.
         joint: usize,
+        /// The unit of the joint's position: `"rad"`, or `"m"` for a prismatic joint.
+        unit: &'static str,
         /// Bounds of the margin.
         bounds: Bounds,
         /// Measured on a run with every repulsion gain set to 0.

@@ -147,6 +147,7 @@ pub fn evaluate(
         Check::JointMargin {
             arm,
             joint,
+            unit,
             bounds,
             without_avoidance,
         } => {
@@ -174,7 +175,7 @@ pub fn evaluate(
                 return failed(expectation, format!("no limit on q_{arm}{joint}"));
             };
             let label = format!(
-                "q_{}{} margin{} = {} rad",
+                "q_{}{} margin{} = {} {unit}",
                 arm.to_uppercase(),
                 joint,
                 if *without_avoidance {

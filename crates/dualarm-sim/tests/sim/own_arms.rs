@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use dualarm::kinematics::KinematicsData;
 use dualarm::model::{load_model, ChainSelection};
 use dualarm_sim::scenario::Scenario;
-use dualarm_sim::sim::{run_summary, CsvLog, Simulation};
+use dualarm_sim::sim::{evaluate_all, run_summary, CsvLog, Simulation};
 
 fn fixture(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -235,4 +235,23 @@ fn independent_coordination_numbers_its_levels_as_the_file_does() {
         "{e}"
     );
     assert!(three_arms(|t| t + claim).is_ok());
+}
+
+/// Regression: the margin of a prismatic joint (C's rail, in m) read `q_C1 margin = … rad` in the
+/// claims' rows (`results.md`, the report).
+#[test]
+fn a_prismatic_joints_margin_is_in_metres() {
+    let claims = "\n[[expect]]\nid = \"rail_kept\"\npaper = \"x\"\ncheck = \"joint_margin\"\narm = \"c\"\njoint = 1\nmin_rad = 0.0\n\n[[expect]]\nid = \"elbow_kept\"\npaper = \"x\"\ncheck = \"joint_margin\"\narm = \"a\"\njoint = 3\nmin_rad = 0.0\n";
+    let scenario = three_arms(|t| t + claims).unwrap();
+    let summary = run_summary(&scenario).unwrap();
+    let rows = evaluate_all(&scenario, &summary, &mut |_| Err("no other run".into()));
+    assert!(
+        rows[0].measured.starts_with("q_C1 margin = ") && rows[0].measured.ends_with(" m"),
+        "{rows:?}"
+    );
+    assert!(
+        rows[1].measured.starts_with("q_A3 margin = ") && rows[1].measured.ends_with(" rad"),
+        "{rows:?}"
+    );
+    assert!(rows.iter().all(|r| r.passed), "{rows:?}");
 }
