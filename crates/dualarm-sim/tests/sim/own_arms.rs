@@ -255,3 +255,30 @@ fn a_prismatic_joints_margin_is_in_metres() {
     );
     assert!(rows.iter().all(|r| r.passed), "{rows:?}");
 }
+
+/// Not fixed (the bounded solve, `crates/dualarm/src/linalg/`, is another's to change): with hard
+/// bounds in the exact form and an acceleration bound, a held arm stretched out by an unreachable
+/// master target swings at its speed bound instead of settling (`repro_unreachable_chatter.toml`:
+/// the Panda's q_B4 at up to 2 rad/s, changing sign 14 times from 6 s to 9 s; without the
+/// acceleration bound, without hard bounds or in the paper's form it stays below 7e-3 rad/s).
+/// The status is true meanwhile (level 1 met, level 2 damped and not met).
+#[test]
+#[ignore = "defect not fixed: a limit cycle under acceleration bounds near a singularity"]
+fn an_arm_stretched_by_an_unreachable_target_settles_under_acceleration_bounds() {
+    let path = fixture("repro_unreachable_chatter.toml");
+    let scenario = Scenario::load(&path).unwrap();
+    let mut sim = Simulation::new(&scenario).unwrap();
+    let b4 = scenario.rig.offset(1) + 3;
+    let mut fastest = 0.0f64;
+    while let Some(record) = sim.step() {
+        let t = record.time_s;
+        assert!(record.status.levels[0].met, "level 1 at {t} s");
+        if (6.0..=9.0).contains(&t) {
+            fastest = fastest.max(sim.command()[b4].abs());
+        }
+    }
+    assert!(
+        fastest < 0.01,
+        "q_B4 at up to {fastest} rad/s from 6 s to 9 s"
+    );
+}
