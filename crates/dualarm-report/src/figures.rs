@@ -793,14 +793,15 @@ pub fn soft_hard_comparison(
     let mut panels = Vec::new();
     for l in &hard_summary.limits {
         let name = l.name();
+        let unit = hard_summary.unit(&l.arm, l.joint);
         let column = format!("q{}{}", l.arm, l.joint);
         let mut panel = Panel {
             title: format!(
-                "{name}: margin to its limits [{}, {}] rad",
+                "{name}: margin to its limits [{}, {}] {unit}",
                 l.lower_rad, l.upper_rad
             ),
             x_label: "time (s)".into(),
-            y_label: format!("margin of {name} (rad)"),
+            y_label: format!("margin of {name} ({unit})"),
             x_tight: true,
             ..Panel::default()
         };

@@ -739,10 +739,11 @@ fn soft_hard(h: &mut String, cases: &[Case]) {
             };
             let _ = writeln!(
                 h,
-                "<tr><td>smallest margin of {} to [{}, {}] (rad; negative: crossed)</td>{}{}</tr>",
+                "<tr><td>smallest margin of {} to [{}, {}] ({}; negative: crossed)</td>{}{}</tr>",
                 esc(&l.name()),
                 format_number(l.lower_rad),
                 format_number(l.upper_rad),
+                b.run.summary.unit(&l.arm, l.joint),
                 optional_cell(margin(s)),
                 optional_cell(margin(b)),
             );
@@ -839,9 +840,22 @@ fn case_facts(h: &mut String, c: &Case) {
     let _ = writeln!(h, "<p>{}</p>", facts.join(" · "));
 
     if !s.limits.is_empty() {
-        h.push_str(
-            "<table>\n<thead><tr><th>joint</th><th>limits (rad)</th><th>thresholds (rad)</th>\
-             <th>smallest margin (rad)</th><th>limit kept</th></tr></thead>\n<tbody>\n",
+        // rad, or m for a prismatic joint (named in the header when the case has one).
+        let prismatic: Vec<String> = s
+            .limits
+            .iter()
+            .filter(|l| s.unit(&l.arm, l.joint) == "m")
+            .map(|l| l.name())
+            .collect();
+        let unit = if prismatic.is_empty() {
+            "rad".to_string()
+        } else {
+            format!("rad; m: {}", esc(&prismatic.join(", ")))
+        };
+        let _ = write!(
+            h,
+            "<table>\n<thead><tr><th>joint</th><th>limits ({unit})</th><th>thresholds ({unit})</th>\
+             <th>smallest margin ({unit})</th><th>limit kept</th></tr></thead>\n<tbody>\n",
         );
         let list = s.json.get("joint_limits").and_then(Value::as_array);
         for (i, l) in s.limits.iter().enumerate() {

@@ -921,39 +921,82 @@ fn plot_needs_a_run_directory_or_report() {
 }
 
 /// Regression: a prismatic joint (a linear rail, its variable in m) was labelled in rad in every
-/// figure. The user's own cell of `crates/dualarm-sim/tests/sim/fixtures/own_arms/` (arm C on a
-/// rail, its joint 1 limited), run with hard bounds (the units from `bounded_joints`) and without
-/// (from the scenario's models).
+/// figure, the claims' rows and the report's tables. The user's own cell of
+/// `crates/dualarm-sim/tests/sim/fixtures/own_arms/` (arm C on a rail, its joint 1 limited) under
+/// `dualarm reproduce`, with hard bounds (the units from `bounded_joints`) and without (from the
+/// scenario's models), the soft run beside its hard twin.
 #[test]
 fn a_prismatic_joint_is_drawn_in_metres() {
     let fixtures =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../dualarm-sim/tests/sim/fixtures/own_arms");
     let tmp = tempfile::tempdir().unwrap();
+    // The models beside the cases: `dualarm reproduce` runs every .toml of its directory.
+    let (cases, models) = (tmp.path().join("cases"), tmp.path().join("models"));
+    std::fs::create_dir(&cases).unwrap();
+    std::fs::create_dir(&models).unwrap();
     for file in ["ur5.urdf", "panda.urdf", "rail_irb120.toml"] {
-        std::fs::copy(fixtures.join(file), tmp.path().join(file)).unwrap();
+        std::fs::copy(fixtures.join(file), models.join(file)).unwrap();
     }
-    let text = std::fs::read_to_string(fixtures.join("three_arms.toml")).unwrap();
-    let soft = text
+    let claim = "\n[[expect]]\nid = \"rail_kept\"\npaper = \"x\"\ncheck = \"joint_margin\"\narm = \"c\"\njoint = 1\nmin_rad = 0.0\n";
+    let mut hard = std::fs::read_to_string(fixtures.join("three_arms.toml")).unwrap() + claim;
+    for file in ["ur5.urdf", "panda.urdf", "rail_irb120.toml"] {
+        let model = format!("model = \"{file}\"");
+        assert!(hard.contains(&model));
+        hard = hard.replacen(&model, &format!("model = \"../models/{file}\""), 1);
+    }
+    let soft = hard
         .replacen("hard_bounds = true", "hard_bounds = false", 1)
         .replacen("max_joint_acceleration = 20.0\n", "", 1)
         .replacen("max_velocity = 0.1\n", "", 1);
-    assert_ne!(soft, text);
-    for (name, text) in [("hard", text.clone()), ("soft", soft)] {
-        let scenario = tmp.path().join(format!("{name}.toml"));
-        std::fs::write(&scenario, text).unwrap();
-        let run = tmp.path().join(name);
+    assert_ne!(soft, hard);
+    let name = "name = \"three_arms\"";
+    std::fs::write(
+        cases.join("cell.toml"),
+        soft.replacen(name, "name = \"cell\"", 1),
+    )
+    .unwrap();
+    std::fs::write(
+        cases.join("cell_hard.toml"),
+        hard.replacen(name, "name = \"cell_hard\"", 1),
+    )
+    .unwrap();
+    let out_dir = tmp.path().join("out");
+    let out = dualarm(&[
+        "reproduce",
+        "--scenarios",
+        cases.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let results = std::fs::read_to_string(out_dir.join("results.md")).unwrap();
+    let rows: Vec<&str> = results
+        .lines()
+        .filter(|l| l.contains("`rail_kept`"))
+        .collect();
+    assert_eq!(rows.len(), 2, "{results}");
+    for row in rows {
+        assert!(
+            row.contains("q_C1 margin = ") && row.contains(" m | ≥"),
+            "{row}"
+        );
+    }
+    let report = std::fs::read_to_string(out_dir.join("report.html")).unwrap();
+    assert!(report.contains("<th>limits (rad; m: q_C1)</th>"));
+    assert!(report.contains("smallest margin of q_C1 to [0, 0.8] (m; negative: crossed)"));
+    assert!(!report.contains("q_C1 (rad)"));
+    for name in ["cell", "cell_hard"] {
+        let run = out_dir.join(name);
+        let figures = tmp.path().join(format!("{name}_figures"));
         let out = dualarm(&[
-            "run",
-            scenario.to_str().unwrap(),
-            "--out",
+            "plot",
             run.to_str().unwrap(),
+            "--out",
+            figures.to_str().unwrap(),
         ]);
         assert!(out.status.success(), "{name}: {}", stderr(&out));
-        let out = dualarm(&["plot", run.to_str().unwrap()]);
-        assert!(out.status.success(), "{name}: {}", stderr(&out));
-        let svg = |stem: &str| {
-            std::fs::read_to_string(run.join("figures").join(format!("{stem}.svg"))).unwrap()
-        };
+        let svg =
+            |stem: &str| std::fs::read_to_string(figures.join(format!("{stem}.svg"))).unwrap();
         let limits = svg("fig10_joint_limits");
         assert!(
             limits.contains("q_C1 (m)") && limits.contains("q_A3 (rad)"),
