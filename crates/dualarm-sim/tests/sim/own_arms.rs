@@ -282,3 +282,36 @@ fn an_arm_stretched_by_an_unreachable_target_settles_under_acceleration_bounds()
         "q_B4 at up to {fastest} rad/s from 6 s to 9 s"
     );
 }
+
+/// Not fixed (the bounded solve, `crates/dualarm/src/linalg/`, is another's to change): the cell
+/// of `three_arms.toml` in the paper's form of the hierarchy. From rest, with B's acceleration
+/// bound (20 rad/s²), level 1 is met with B's joints 2-6 saturated at the acceleration edges and
+/// level 2 (the master's pose) gets scale 0 from the second step on, at every step of the run
+/// (2000 of 2001): the master leaves its path by 0.29 m in 2 s and B's joints 2 and 5 are driven
+/// to their model bounds (1.7628, 2.8973). The same file without `max_joint_acceleration` scales
+/// no level, keeps the paper form's own path error (1.8e-2 m) and B's joints 2 and 5 below 0.23
+/// rad; in the exact form the path error is 3.4e-6 m. The status is true meanwhile (level 2 not
+/// met, scale 0).
+#[test]
+#[ignore = "defect not fixed: the paper form under acceleration bounds drops level 2 for the whole run"]
+fn the_paper_form_keeps_the_master_on_its_path_under_acceleration_bounds() {
+    let scenario = three_arms(|t| {
+        let exact = "hierarchy = \"exact\"";
+        assert!(t.contains(exact));
+        t.replacen(exact, "hierarchy = \"paper\"", 1)
+    })
+    .unwrap();
+    let summary = run_summary(&scenario).unwrap();
+    let master = &summary.levels[1];
+    assert!(
+        master.min_scale > 0.5,
+        "level 2 scaled to {} in {} steps",
+        master.min_scale,
+        master.steps_scaled
+    );
+    assert!(
+        summary.max_path_error_m < 0.05,
+        "{}",
+        summary.max_path_error_m
+    );
+}
