@@ -76,3 +76,18 @@ fn every_shipped_scenario_checks_as_valid() {
         }
     }
 }
+
+#[test]
+fn check_numbers_the_levels_as_the_file_does_without_relative_tasks() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = small_scenario("[controller]\ncoordination = \"independent\"\n");
+    std::fs::write(dir.path().join("s.toml"), text).unwrap();
+    let o = dualarm(&["check", "s.toml"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(!text.contains("level 1:"), "{text}");
+    assert!(
+        text.contains("  level 2: tool_a (a's tool in the world)"),
+        "{text}"
+    );
+}

@@ -48,12 +48,14 @@ pub fn describe(scenario: &Scenario, controller: &Controller) -> String {
         config.inverse.name(),
         config.max_joint_speed
     );
+    // Levels numbered as the file numbers them (from 2 without relative tasks).
+    let first = *scenario.levels().start();
     for (level, tasks) in config.levels.iter().enumerate() {
         for task in tasks {
             let _ = writeln!(
                 out,
                 "  level {}: {} ({}), {}",
-                level + 1,
+                first + level,
                 task.name,
                 what(rig, &task.kind),
                 rows(task)
