@@ -256,7 +256,7 @@ fn a_prismatic_joints_margin_is_in_metres() {
     assert!(rows.iter().all(|r| r.passed), "{rows:?}");
 }
 
-/// Not fixed (the bounded solve, `crates/dualarm/src/linalg/`, is another's to change): with hard
+/// Open (docs/controller.md, "Known limitations under acceleration bounds"): with hard
 /// bounds in the exact form and an acceleration bound, a held arm stretched out by an unreachable
 /// master target swings at its speed bound instead of settling (`repro_unreachable_chatter.toml`:
 /// the Panda's q_B4 at up to 2 rad/s, changing sign 14 times from 6 s to 9 s; without the
@@ -283,7 +283,7 @@ fn an_arm_stretched_by_an_unreachable_target_settles_under_acceleration_bounds()
     );
 }
 
-/// Not fixed (the bounded solve, `crates/dualarm/src/linalg/`, is another's to change): the cell
+/// Open (docs/controller.md, "Known limitations under acceleration bounds"): the cell
 /// of `three_arms.toml` in the paper's form of the hierarchy. From rest, with B's acceleration
 /// bound (20 rad/s²), level 1 is met with B's joints 2-6 saturated at the acceleration edges and
 /// level 2 (the master's pose) gets scale 0 from the second step on, at every step of the run
