@@ -29,15 +29,21 @@ pub fn describe(scenario: &Scenario, controller: &Controller) -> String {
     let _ = writeln!(out, "arms ({} joints, stacked in this order):", rig.dof());
     for (i, arm) in rig.arms().iter().enumerate() {
         let joints = rig.joints(i);
+        // The start as the run takes it (given, or solved by inverse kinematics), rounded.
+        let start: Vec<String> = scenario.initial_joints[joints.clone()]
+            .iter()
+            .map(|q| format!("{}", (q * 1e4).round() / 1e4 + 0.0))
+            .collect();
         let _ = writeln!(
             out,
-            "  {}: {}, {} joints, q[{}..{}]{}",
+            "  {}: {}, {} joints, q[{}..{}]{}, starts at [{}]",
             rig.name(i).unwrap_or("?"),
             arm.model.name(),
             arm.model.dof(),
             joints.start,
             joints.end,
-            if i == scenario.master { ", master" } else { "" }
+            if i == scenario.master { ", master" } else { "" },
+            start.join(", ")
         );
     }
     let config = controller.config();
