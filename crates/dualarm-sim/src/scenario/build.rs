@@ -20,7 +20,7 @@ use dualarm::controller::{
 use dualarm::kinematics::{Arm, KinematicsData, Rig, RigData};
 use dualarm::linalg::{HierarchyForm, InverseMethod};
 use dualarm::model::dh::XyzRpy;
-use dualarm::model::{load_model, ChainSelection, JointKind, ModelError, SerialChain};
+use dualarm::model::{load_model, ChainSelection, JointKind, JointRange, ModelError, SerialChain};
 use dualarm::spatial::{unit_vector, Component, Components, OrientationError, Pose};
 
 type Result<T> = std::result::Result<T, ScenarioError>;
@@ -241,8 +241,9 @@ pub(crate) fn build(file: ScenarioFile, path: &Path, options: &LoadOptions) -> R
     // Initial configuration: the given joints of every arm first, each checked against its ranges
     // before any inverse kinematics starts from it; then the master's solved from its initial
     // tool, then each held arm's (from its initial tool or its desired relative pose to the
-    // master's tool), each solution checked as it comes.
-    let check_start = |i: usize, q: &[f64], start: &StartSource| -> Result<()> {
+    // master's tool), each solve kept inside the arm's ranges (the model's, narrowed by its joint
+    // limits).
+    let check_given = |i: usize, q: &[f64]| -> Result<()> {
         let name = &names[i];
         let upper = name.to_uppercase();
         let arm = &rig.arms()[i];
@@ -262,49 +263,25 @@ pub(crate) fn build(file: ScenarioFile, path: &Path, options: &LoadOptions) -> R
                     _ => continue,
                 }
             };
-            let q_name = format!("q_{upper}{}", j + 1);
-            return Err(match start {
-                StartSource::Given => b.invalid(
-                    format!("arms.{name}.initial_joints[{j}]"),
-                    format!("initial {q_name} = {qj} lies {beyond}"),
-                ),
-                StartSource::Solved {
-                    target_key,
-                    seeded: true,
-                } => b.invalid(
-                    format!("arms.{name}.ik_seed"),
-                    format!(
-                        "the inverse kinematics of {target_key} from this ik_seed gives initial \
-                         {q_name} = {qj}, {beyond} (the solve does not keep to the ranges): \
-                         try another ik_seed, nearer a solution inside them, or give initial_joints"
-                    ),
-                ),
-                StartSource::Solved {
-                    target_key,
-                    seeded: false,
-                } => b.invalid(
-                    target_key.clone(),
-                    format!(
-                        "the inverse kinematics of this pose from the default ik_seed (the middle \
-                         of each finite range) gives initial {q_name} = {qj}, {beyond} \
-                         (the solve does not keep to the ranges): give arms.{name}.ik_seed, near \
-                         a solution inside them, or initial_joints"
-                    ),
-                ),
-            });
+            return Err(b.invalid(
+                format!("arms.{name}.initial_joints[{j}]"),
+                format!("initial q_{upper}{} = {qj} lies {beyond}", j + 1),
+            ));
         }
         Ok(())
     };
+    let limits_of = |i: usize| &controller.joint_limits[rig.offset(i)..][..rig.joints(i).len()];
     let mut initial: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
     for (i, name) in names.iter().enumerate() {
         if files[i].initial_joints.is_some() {
             initial[i] = b.initial_joints(
                 files[i],
                 &rig.arms()[i],
+                limits_of(i),
                 &format!("arms.{name}"),
                 Components::ALL,
             )?;
-            check_start(i, &initial[i], &StartSource::Given)?;
+            check_given(i, &initial[i])?;
         }
     }
     let master_arm = &rig.arms()[master];
@@ -312,16 +289,9 @@ pub(crate) fn build(file: ScenarioFile, path: &Path, options: &LoadOptions) -> R
         initial[master] = b.initial_joints(
             files[master],
             master_arm,
+            limits_of(master),
             &format!("arms.{master_name}"),
             Components::ALL,
-        )?;
-        check_start(
-            master,
-            &initial[master],
-            &StartSource::Solved {
-                target_key: format!("arms.{master_name}.initial_tool"),
-                seeded: files[master].ik_seed.is_some(),
-            },
         )?;
     }
     let world_from_master_tool = {
@@ -355,8 +325,7 @@ pub(crate) fn build(file: ScenarioFile, path: &Path, options: &LoadOptions) -> R
         }
         let arm_key = format!("arms.{}", names[i]);
         let arm = &rig.arms()[i];
-        let seeded = files[i].ik_seed.is_some();
-        let (q, target_key) = if files[i].initial_tool.is_none() {
+        initial[i] = if files[i].initial_tool.is_none() {
             let Some(relative) = desired_relative[i] else {
                 return Err(b.invalid(
                     arm_key,
@@ -374,22 +343,19 @@ pub(crate) fn build(file: ScenarioFile, path: &Path, options: &LoadOptions) -> R
             } else {
                 "relative.pose".to_string()
             };
-            let q = b.solve_ik(
+            b.solve_ik(
                 arm,
                 &target,
                 world_from_master_tool.rotation.matrix(),
                 Components::ALL,
                 files[i].ik_seed.as_deref(),
+                limits_of(i),
                 &arm_key,
                 &target_key,
-            )?;
-            (q, target_key)
+            )?
         } else {
-            let q = b.initial_joints(files[i], arm, &arm_key, Components::ALL)?;
-            (q, format!("{arm_key}.initial_tool"))
+            b.initial_joints(files[i], arm, limits_of(i), &arm_key, Components::ALL)?
         };
-        check_start(i, &q, &StartSource::Solved { target_key, seeded })?;
-        initial[i] = q;
     }
     let initial_joints: Vec<f64> = initial.concat();
     let mut start = RigData::new(&rig);
@@ -467,21 +433,6 @@ struct Names<'a> {
     tasks: &'a [ExtraTask],
     /// The priority levels the run's stack has, as the file numbers them.
     levels: std::ops::RangeInclusive<usize>,
-}
-
-/// Where an arm's initial joints come from, for the messages of a start outside its ranges.
-enum StartSource {
-    /// `arms.X.initial_joints`, as written.
-    Given,
-    /// Inverse kinematics of the pose at `target_key` (`arms.X.initial_tool`,
-    /// `arms.X.relative_pose` or `relative.pose`), from `arms.X.ik_seed` when `seeded`, else from
-    /// the default seed.
-    Solved {
-        /// The key of the pose solved for.
-        target_key: String,
-        /// Whether the file gives `ik_seed`.
-        seeded: bool,
-    },
 }
 
 struct Builder<'p> {
@@ -923,6 +874,7 @@ impl Builder<'_> {
         &self,
         file: &ArmFile,
         arm: &Arm,
+        limits: &[Option<JointLimit>],
         key: &str,
         rows: Components,
     ) -> Result<Vec<f64>> {
@@ -945,6 +897,7 @@ impl Builder<'_> {
                     &Matrix3::identity(),
                     rows,
                     file.ik_seed.as_deref(),
+                    limits,
                     key,
                     &format!("{key}.initial_tool"),
                 )
@@ -960,6 +913,8 @@ impl Builder<'_> {
         }
     }
 
+    /// The inverse kinematics of `target` for `arm` (the error at `target_key`), kept inside the
+    /// model's ranges narrowed by `limits` (the arm's joint limits, one per joint).
     #[allow(clippy::too_many_arguments)]
     fn solve_ik(
         &self,
@@ -968,16 +923,18 @@ impl Builder<'_> {
         frame: &Matrix3<f64>,
         rows: Components,
         seed: Option<&[f64]>,
+        limits: &[Option<JointLimit>],
         arm_key: &str,
         target_key: &str,
     ) -> Result<Vec<f64>> {
         let n = arm.model.dof();
+        let given_seed = seed.is_some();
         let seed = match seed {
             Some(s) => {
                 let key = format!("{arm_key}.ik_seed");
                 let seed = self.joint_vector(s, n, &key, &arm.model)?;
-                // A seed picks the solution near it; one outside a joint's range leads the solve
-                // to a start outside it (which would then be blamed on the solution).
+                // A seed picks the solution near it; one outside a joint's range is no start of a
+                // solve that keeps to the ranges.
                 for (j, (&v, joint)) in seed.iter().zip(arm.model.joints()).enumerate() {
                     if !joint.range.contains(v) {
                         return Err(self.invalid(
@@ -995,16 +952,123 @@ impl Builder<'_> {
             }
             None => Self::default_seed(&arm.model),
         };
-        ik::solve(&arm.model, &arm.world_from_base, target, frame, rows, &seed).map_err(|f| {
-            ScenarioError::InverseKinematics {
+        // The model's ranges narrowed by the joint limits (a limit lies inside ±1000, a model's
+        // range may be infinite; a limit that does not overlap the model's range is empty here,
+        // and no start lies in it).
+        let ranges: Vec<JointRange> = arm
+            .model
+            .ranges()
+            .zip(limits)
+            .map(|(r, l)| match l {
+                Some(l) => JointRange {
+                    lower: r.lower.max(l.lower),
+                    upper: r.upper.min(l.upper),
+                },
+                None => r,
+            })
+            .collect();
+        let name = arm_key.strip_prefix("arms.").unwrap_or(arm_key);
+        let upper_name = name.to_uppercase();
+        // (Only a limit can empty a range: a model's ranges are not empty.)
+        let empty = (0..n).find_map(|j| {
+            let l = limits[j]?;
+            (ranges[j].lower > ranges[j].upper).then_some((j, l))
+        });
+        if let Some((j, limit)) = empty {
+            let model = &arm.model.joints()[j].range;
+            return Err(self.invalid(
+                target_key,
+                format!(
+                    "the inverse kinematics of this pose has no start: the joint limit [{}, {}] \
+                     of q_{upper_name}{} (arms.{name}.joint_limits) lies outside the model's range \
+                     [{}, {}]",
+                    limit.lower,
+                    limit.upper,
+                    j + 1,
+                    model.lower,
+                    model.upper
+                ),
+            ));
+        }
+        let solved = ik::solve(
+            &arm.model,
+            &arm.world_from_base,
+            target,
+            frame,
+            rows,
+            &seed,
+            &ranges,
+        );
+        let failure = match solved {
+            Ok(q) => {
+                debug_assert!(
+                    q.iter().zip(&ranges).all(|(v, r)| r.contains(*v)),
+                    "the solve keeps every iterate inside the ranges"
+                );
+                return Ok(q);
+            }
+            Err(f) => f,
+        };
+        if failure.at_edges.is_empty() {
+            return Err(ScenarioError::InverseKinematics {
                 path: self.path.to_path_buf(),
                 key: target_key.to_string(),
                 line: None,
-                iterations: f.iterations,
-                position_error_m: f.position_error,
-                orientation_error_rad: f.orientation_error,
-            }
-        })
+                iterations: failure.iterations,
+                position_error_m: failure.position_error,
+                orientation_error_rad: failure.orientation_error,
+            });
+        }
+        // Each joint on an edge, with the range that edge belongs to.
+        let edges: Vec<String> = failure
+            .at_edges
+            .iter()
+            .map(|&(j, v)| {
+                let joint = &arm.model.joints()[j];
+                let model = joint.range;
+                let side = if v <= ranges[j].lower {
+                    "lower"
+                } else {
+                    "upper"
+                };
+                let from_limit = limits[j].filter(|l| {
+                    if side == "lower" {
+                        l.lower > model.lower
+                    } else {
+                        l.upper < model.upper
+                    }
+                });
+                let range = match from_limit {
+                    Some(l) => format!(
+                        "its joint limit [{}, {}] (arms.{name}.joint_limits)",
+                        l.lower, l.upper
+                    ),
+                    None => format!(
+                        "the model's range [{}, {}] of joint '{}'",
+                        model.lower, model.upper, joint.name
+                    ),
+                };
+                format!("q_{upper_name}{} = {v} at the {side} end of {range}", j + 1)
+            })
+            .collect();
+        let from = if given_seed {
+            format!("{arm_key}.ik_seed")
+        } else {
+            "the default ik_seed (the middle of each finite range)".to_string()
+        };
+        Err(self.invalid(
+            target_key,
+            format!(
+                "the inverse kinematics of this pose finds no solution inside the joint ranges: \
+                 from {from} it ends with {}, {:.3e} m and {:.3e} rad from the pose, and none of \
+                 {} other starts inside the ranges reaches it; move the pose, or give \
+                 arms.{name}.initial_joints inside the ranges",
+                edges.join(" and "),
+                failure.position_error,
+                failure.orientation_error,
+                failure.starts - 1
+            ),
+        ))
     }
 
     fn trajectory(&self, segments: &[SegmentFile], world_from_a_tool: &Pose) -> Result<Trajectory> {

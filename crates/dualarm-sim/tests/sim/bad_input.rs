@@ -841,46 +841,39 @@ fn given_initial_joints_are_checked_before_inverse_kinematics_starts_from_them()
 
 // Defect: a start solved by inverse kinematics outside a joint's range was reported as
 // "initial q_B4 = 2.519… lies outside the model's range", as if the file had given it; an
-// `ik_seed` outside a range was not named at all (its solution was blamed instead).
+// `ik_seed` outside a range was not named at all (its solution was blamed instead). Then the solve
+// ignored the ranges, and the error blamed the seed even where no seed finds a solution inside
+// them (the LWR's elbow angle q_B4 is fixed by the pose: 2.519 rad, beyond its 2.094).
 
 #[test]
-fn a_solved_start_outside_the_ranges_names_the_inverse_kinematics_and_its_seed() {
+fn a_pose_without_a_solution_inside_the_ranges_names_the_pose_and_the_joint_on_its_edge() {
     let seed = "ik_seed = [0.0, -0.5, 0.0, 1.5, 0.0, 0.5, 0.0]\n";
     let text = two_lwr(
         "initial_joints = [0.0, -0.5, 0.0, 1.5, 0.0, 0.5, 0.0]\n",
         seed,
-    );
-    let b_at = text.find("[arms.b]").unwrap();
-    let line = format!(
-        "line {}",
-        line_of(&text, "[arms.b]") - 1 + line_of(&text[b_at..], "ik_seed")
-    );
-    assert_names(
-        &text,
-        "arms.b.ik_seed",
-        &[
-            "inverse kinematics of arms.b.relative_pose from this ik_seed",
-            "initial q_B4 = 2.519",
-            "outside the model's range",
-            "try another ik_seed",
-            &line,
-        ],
-    );
-    // Without a seed: the pose's key, and the advice to give one.
-    let text = two_lwr(
-        "initial_joints = [0.0, -0.5, 0.0, 1.5, 0.0, 0.5, 0.0]\n",
-        "",
     );
     let line = format!("line {}", line_of(&text, "relative_pose = "));
     assert_names(
         &text,
         "arms.b.relative_pose",
         &[
-            "inverse kinematics of this pose from the default ik_seed",
-            "initial q_B4 = 2.519",
-            "give arms.b.ik_seed",
+            "inverse kinematics of this pose finds no solution inside the joint ranges",
+            "from arms.b.ik_seed it ends with q_B4 = 2.0943951023931953 at the upper end of the \
+             model's range [-2.0943951023931953, 2.0943951023931953] of joint 'a4'",
+            "none of 16 other starts",
+            "give arms.b.initial_joints",
             &line,
         ],
+    );
+    // Without a seed: the same, from the default seed.
+    let text = two_lwr(
+        "initial_joints = [0.0, -0.5, 0.0, 1.5, 0.0, 0.5, 0.0]\n",
+        "",
+    );
+    assert_names(
+        &text,
+        "arms.b.relative_pose",
+        &["from the default ik_seed", "q_B4 = 2.094", &line],
     );
     // A seed outside a range is named as the seed.
     let text = two_lwr(
@@ -893,6 +886,50 @@ fn a_solved_start_outside_the_ranges_names_the_inverse_kinematics_and_its_seed()
         &text,
         "arms.a.ik_seed[0]",
         &["the seed 3.5 lies outside the model's range", &line],
+    );
+}
+
+/// The base scenario with A's start given as its tool pose at q = (0.3, 1.9, -0.6) (elbow up),
+/// solved from `seed`, and A's limit on q_A2 narrowed to `[lower, 3.14]`.
+fn planar_a_from_its_tool(seed: &str, lower: &str) -> String {
+    base()
+        .replacen(
+            "initial_joints = [0.3, 1.2, -0.6]",
+            &format!(
+                "initial_tool = {{ xyz = [0.3522356107196163, 1.6038034120016826, 0.0], \
+                 rpy = [0.0, 0.0, 1.6] }}\nik_seed = {seed}"
+            ),
+            1,
+        )
+        .replacen("lower = -1.7", &format!("lower = {lower}"), 1)
+}
+
+// Defect: the inverse kinematics of an initial tool pose ignored the joint ranges: from a seed on
+// the elbow-down side it gave q_A2 = -1.9, beyond A's joint limit [-1.7, 3.14], and the scenario
+// was refused ("the solve does not keep to the ranges"), although the elbow-up solution
+// q_A2 = 1.9 lies inside.
+
+#[test]
+fn an_initial_tool_is_solved_inside_the_joint_limits() {
+    let text = planar_a_from_its_tool("[2.0, -1.5, 1.2]", "-1.7");
+    let s = Scenario::parse(&text, Path::new("ok.toml")).unwrap();
+    let q = &s.initial_joints[..3];
+    for (got, want) in q.iter().zip([0.3, 1.9, -0.6]) {
+        assert!((got - want).abs() < 1e-9, "{q:?}");
+    }
+    // The paper's narrowed limit is a range the solve keeps, not only the model's: with q_A2 at
+    // least 2.0 neither branch is inside, and the error names the limit and its edge.
+    let text = planar_a_from_its_tool("[2.0, -1.5, 1.2]", "2.0");
+    let line = format!("line {}", line_of(&text, "initial_tool = "));
+    assert_names(
+        &text,
+        "arms.a.initial_tool",
+        &[
+            "finds no solution inside the joint ranges",
+            "from arms.a.ik_seed it ends with q_A2 = 2 at the lower end of its joint limit \
+             [2, 3.14] (arms.a.joint_limits)",
+            &line,
+        ],
     );
 }
 
