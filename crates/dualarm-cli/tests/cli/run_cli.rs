@@ -375,6 +375,42 @@ max_ratio = 1.01
     assert!(o.status.success(), "{}", stderr(&o));
 }
 
+// Defect: on a folder of the user's, results.md still spoke of the paper ("Reproduction of the
+// paper's claims", "the paper says", "the same claims the tests check"), and report.html of "the
+// paper's claims checked on our simulations".
+
+#[test]
+fn reproduce_on_a_folder_of_ones_own_does_not_claim_the_paper() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir_all(dir.path().join("mine")).unwrap();
+    std::fs::write(dir.path().join("mine/one.toml"), small_scenario(CLAIM)).unwrap();
+    let o = dualarm(
+        &["reproduce", "--scenarios", "mine", "--out", "res"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let results = std::fs::read_to_string(dir.path().join("res/results.md")).unwrap();
+    assert!(
+        results.starts_with("# Claims of the scenario files, checked on their runs\n"),
+        "{results}"
+    );
+    assert!(
+        results.contains("every scenario file of `mine` was run (1 case)"),
+        "{results}"
+    );
+    assert!(results.contains("| in words (`paper`) |"), "{results}");
+    let report = std::fs::read_to_string(dir.path().join("res/report.html")).unwrap();
+    for text in [&results, &report] {
+        for paper in [
+            "paper's claims",
+            "the paper says",
+            "the same claims the tests",
+        ] {
+            assert!(!text.contains(paper), "'{paper}' in: {text}");
+        }
+    }
+}
+
 #[test]
 fn reproduce_fails_when_a_claim_does_not_hold() {
     let dir = tempfile::tempdir().unwrap();
