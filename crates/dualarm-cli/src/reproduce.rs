@@ -78,6 +78,9 @@ pub fn reproduce(args: &ReproduceArgs) -> Result<()> {
         .iter()
         .map(|f| Scenario::load_with(f, &args.limits.load_options()))
         .collect::<Result<Vec<Scenario>, _>>()?;
+    for note in scenarios.iter().flat_map(|s| &s.notes) {
+        eprintln!("note: {note}");
+    }
     let staging = Staging::new(&args.out, Kind::Reproduce, true).map_err(output_error)?;
     let out = staging.path();
     let mut cache: HashMap<RunKey, Summary> = HashMap::new();

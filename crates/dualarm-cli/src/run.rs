@@ -131,6 +131,9 @@ pub fn failed_steps_message(outcome: &RunOutcome) -> Option<String> {
 
 pub fn run(args: &RunArgs) -> Result<()> {
     let scenario = Scenario::load_with(&args.scenario, &args.limits.load_options())?;
+    for note in &scenario.notes {
+        eprintln!("note: {note}");
+    }
     let outcome = run_into(&scenario, &args.out, args.force, &scenario.name)?;
     let summary = &outcome.summary;
     eprintln!(

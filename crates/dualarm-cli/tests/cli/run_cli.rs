@@ -131,6 +131,40 @@ fn run_writes_log_and_summary() {
     assert_eq!(names.len(), 2, "{names:?}");
 }
 
+// Defect: a segment longer than the run loaded and ran with no word.
+
+#[test]
+fn run_notes_a_segment_that_ends_after_the_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = small_scenario("").replace("duration_s = 0.5", "duration_s = 2.5");
+    std::fs::write(dir.path().join("s.toml"), &text).unwrap();
+    let o = dualarm(&["run", "s.toml", "--out", "out"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let line = text[..text.find("[[task.segments]]").unwrap()]
+        .lines()
+        .count()
+        + 1;
+    let note = format!(
+        "note: scenario file s.toml: task.segments[0]: this line runs from t = 0 s to 2.5 s, \
+         after the end of the run (duration_s = 1 s): the run stops 1.5 s before its end \
+         (line {line})"
+    );
+    assert_eq!(
+        stderr(&o).lines().next(),
+        Some(note.as_str()),
+        "{}",
+        stderr(&o)
+    );
+    // reproduce says it too (the file found in the folder `.`).
+    let o = dualarm(
+        &["reproduce", "--scenarios", ".", "--out", "res"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let note = note.replace("file s.toml", "file ./s.toml");
+    assert!(stderr(&o).contains(&note), "{}", stderr(&o));
+}
+
 #[test]
 fn run_refuses_to_overwrite_another_run_unless_forced() {
     let dir = tempfile::tempdir().unwrap();

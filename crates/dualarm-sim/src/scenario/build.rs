@@ -12,7 +12,7 @@ use crate::scenario::ranges::{self, ValueRange};
 use crate::scenario::reference::{Path as SegmentPath, Profile, References, Segment, Trajectory};
 use crate::scenario::response::{ArmHardware, HardwareResponse, RobotResponse};
 use crate::scenario::schema::*;
-use crate::scenario::{ik, ExtraTask, ExtraTaskKind, LoadOptions, Scenario, ScenarioError};
+use crate::scenario::{ik, ExtraTask, ExtraTaskKind, LoadOptions, Note, Scenario, ScenarioError};
 use dualarm::controller::{
     Activation, ArmSet, ConfigError, Controller, CooperativeConfig, JointBounds, JointLimit,
     PriorityMode, RelativeSpec, RepulsionTarget, Target, Task, DEFAULT_MAX_JOINT_SPEED,
@@ -364,7 +364,9 @@ pub(crate) fn build(file: ScenarioFile, path: &Path, options: &LoadOptions) -> R
         .map_err(|e| b.invalid("arms", e.to_string()))?;
 
     // References.
+    let mut notes = Vec::new();
     let trajectory = b.trajectory(&file.task.segments, &world_from_master_tool)?;
+    notes.extend(b.segments_after_the_end(&trajectory, duration_s));
     let references = References {
         relative: (0..names.len())
             .map(|i| {
@@ -422,6 +424,7 @@ pub(crate) fn build(file: ScenarioFile, path: &Path, options: &LoadOptions) -> R
         log_every_steps,
         expectations,
         coordination,
+        notes,
     })
 }
 
@@ -1069,6 +1072,44 @@ impl Builder<'_> {
                 failure.starts - 1
             ),
         ))
+    }
+
+    /// A note for each segment that ends after the run (the docs leave it open: the run simply
+    /// stops inside it, or before it starts). The sum of the durations is rounded, so a segment
+    /// ends after the run only beyond a millionth of a period.
+    fn segments_after_the_end(&self, trajectory: &Trajectory, duration_s: f64) -> Vec<Note> {
+        let tolerance = 1e-6 * self.period_s;
+        // Times as written, without the rounding of their sum (to the nanosecond).
+        let time = |t: f64| (t * 1e9).round() / 1e9;
+        let kind = |s: &Segment| match s.path {
+            SegmentPath::Line { .. } => "line",
+            SegmentPath::Circle { .. } => "circle",
+            SegmentPath::Hold => "hold",
+        };
+        trajectory
+            .segments
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| s.start_time + s.duration > duration_s + tolerance)
+            .map(|(i, s)| {
+                let (start, end) = (time(s.start_time), time(s.start_time + s.duration));
+                let what = if s.start_time >= duration_s - tolerance {
+                    format!(
+                        "this {} starts at t = {start} s, at or after the end of the run \
+                         (duration_s = {duration_s} s): none of it is run",
+                        kind(s),
+                    )
+                } else {
+                    format!(
+                        "this {} runs from t = {start} s to {end} s, after the end of the run \
+                         (duration_s = {duration_s} s): the run stops {} s before its end",
+                        kind(s),
+                        time(end - duration_s)
+                    )
+                };
+                Note::new(self.path, format!("task.segments[{i}]"), what)
+            })
+            .collect()
     }
 
     fn trajectory(&self, segments: &[SegmentFile], world_from_a_tool: &Pose) -> Result<Trajectory> {

@@ -1,4 +1,5 @@
-//! Errors of scenario files: every message names the file and the key path.
+//! Errors of scenario files, and notes on values that load but may not do what was meant: every
+//! message names the file and the key path.
 
 use std::path::PathBuf;
 
@@ -60,6 +61,54 @@ pub enum ScenarioError {
         /// Remaining orientation error over the solved rows (rad).
         orientation_error_rad: f64,
     },
+}
+
+/// A value that loads and runs, but may not do what was meant (a segment that ends after the
+/// run, a component the arms cannot move that no task controls): said once, when the file is
+/// loaded (`dualarm run` and `dualarm reproduce` print each on stderr as `note: …`). The message
+/// names the file, the key path and the key's line, as a [`ScenarioError`] does.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Note {
+    /// The file.
+    pub path: PathBuf,
+    /// The key path.
+    pub key: String,
+    /// What the value does, with the line (`(line 12)`).
+    pub message: String,
+}
+
+impl std::fmt::Display for Note {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "scenario file {}: {}: {}",
+            self.path.display(),
+            self.key,
+            self.message
+        )
+    }
+}
+
+impl Note {
+    pub(crate) fn new(
+        path: &std::path::Path,
+        key: impl Into<String>,
+        message: impl Into<String>,
+    ) -> Note {
+        Note {
+            path: path.to_path_buf(),
+            key: key.into(),
+            message: message.into(),
+        }
+    }
+
+    /// The same note with the line of its key from `lines`.
+    pub(crate) fn located(self, lines: &dualarm::files::KeyLines) -> Note {
+        Note {
+            message: lines.annotate(&self.key, &self.message),
+            ..self
+        }
+    }
 }
 
 /// ` (line N)`, after a key path.

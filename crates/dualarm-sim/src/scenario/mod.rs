@@ -27,7 +27,7 @@ pub mod schema;
 use std::ops::RangeInclusive;
 use std::path::{Path, PathBuf};
 
-pub use error::ScenarioError;
+pub use error::{Note, ScenarioError};
 pub use expect::{Bounds, Check, Expectation, Metric, TaskError};
 pub use reference::{Profile, References, Segment, Trajectory, TrajectorySample};
 pub use response::{ArmHardware, HardwareResponse, RobotResponse};
@@ -71,6 +71,9 @@ pub struct Scenario {
     pub expectations: Vec<Expectation>,
     /// How the arms are coordinated: the paper's relative task, or independent world tasks.
     pub coordination: Coordination,
+    /// What the file asks that loads but may not do what was meant, in the file's order of
+    /// checks; empty for every shipped scenario.
+    pub notes: Vec<Note>,
 }
 
 /// How a run coordinates the two arms (`[controller] coordination`).
@@ -209,7 +212,12 @@ impl Scenario {
                     message: e.message,
                 }
             })?;
-        build::build(file, path, options).map_err(|e| e.located(&lines))
+        let mut scenario = build::build(file, path, options).map_err(|e| e.located(&lines))?;
+        scenario.notes = std::mem::take(&mut scenario.notes)
+            .into_iter()
+            .map(|n| n.located(&lines))
+            .collect();
+        Ok(scenario)
     }
 
     /// The limited joints, in stacked joint order.

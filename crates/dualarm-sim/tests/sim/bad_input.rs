@@ -958,3 +958,53 @@ fn links_on_a_dh_model_are_named_by_their_own_key_and_line() {
         );
     }
 }
+
+// Defect: a segment that ends after the run (a line, circle or hold longer than what is left of
+// duration_s) loaded with no word: the run stopped inside it, or before it started.
+
+#[test]
+fn a_segment_that_ends_after_the_run_is_noted_with_its_key_and_line() {
+    // The base run lasts 1 s; its line, 0.5 s. Exactly the run: no note.
+    let fits = base().replace(
+        "duration_s = 0.5\n",
+        "duration_s = 0.5\n[[task.segments]]\ntype = \"hold\"\nduration_s = 0.5\n",
+    );
+    assert_eq!(
+        Scenario::parse(&fits, Path::new("ok.toml")).unwrap().notes,
+        []
+    );
+    // A line to 1.5 s, then a hold from 1.5 s.
+    let text = base().replace(
+        "duration_s = 0.5\n",
+        "duration_s = 1.5\n[[task.segments]]\ntype = \"hold\"\nduration_s = 0.2\n",
+    );
+    let s = Scenario::parse(&text, Path::new("long.toml")).unwrap();
+    let notes: Vec<String> = s.notes.iter().map(|n| n.to_string()).collect();
+    assert_eq!(notes.len(), 2, "{notes:?}");
+    let line = |k: usize| {
+        text.match_indices("[[task.segments]]")
+            .nth(k)
+            .map(|(at, _)| text[..at].lines().count() + 1)
+            .unwrap()
+    };
+    assert_eq!(s.notes[0].key, "task.segments[0]");
+    assert_eq!(
+        notes[0],
+        format!(
+            "scenario file long.toml: task.segments[0]: this line runs from t = 0 s to 1.5 s, \
+             after the end of the run (duration_s = 1 s): the run stops 0.5 s before its end \
+             (line {})",
+            line(0)
+        )
+    );
+    assert_eq!(
+        notes[1],
+        format!(
+            "scenario file long.toml: task.segments[1]: this hold starts at t = 1.5 s, at or \
+             after the end of the run (duration_s = 1 s): none of it is run (line {})",
+            line(1)
+        )
+    );
+    // A note, not an error: it runs.
+    assert_eq!(run_summary(&s).unwrap().failed_steps, 0);
+}

@@ -27,6 +27,7 @@ fn every_shipped_scenario_loads_and_runs() {
     assert!(files.len() >= 19, "{files:?}");
     for file in files {
         let scenario = Scenario::load(&file).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(scenario.notes, [], "{}", file.display());
         assert!(
             !scenario.expectations.is_empty(),
             "{}: no claim",
