@@ -2,6 +2,7 @@
 //! the key path in the message, before the first step.
 
 mod physics;
+mod planar;
 
 use std::path::{Path, PathBuf};
 
@@ -125,6 +126,57 @@ pub(crate) fn build(file: ScenarioFile, path: &Path, options: &LoadOptions) -> R
                 Some(list),
                 &format!("arms.{}.projector_components", names[i]),
             )?;
+        }
+    }
+    // Planar arms: a row they can never move is no task (build/planar.rs).
+    let planes: Vec<Option<Vector3<f64>>> = rig.arms().iter().map(planar::plane_normal).collect();
+    let mut notes = Vec::new();
+    let independent = matches!(file.controller.coordination, CoordinationName::Independent);
+    if let Some(n) = &planes[master] {
+        b.planar_rows(
+            task_components,
+            n,
+            "task.components",
+            "the master's task (level 2)",
+            &format!("arm {master_name} moves only in a plane"),
+            "the world",
+        )?;
+    }
+    for &i in &held {
+        let name = &names[i];
+        let Some(n) = &planes[i] else { continue };
+        if independent {
+            b.planar_rows(
+                task_components,
+                n,
+                "task.components",
+                &format!("arm {name}'s own world task (coordination = \"independent\")"),
+                &format!("arm {name} moves only in a plane"),
+                "the world",
+            )?;
+        } else if let Some(m) = planes[master].filter(|m| m.cross(n).norm() <= 1e-9) {
+            let master_arm = &rig.arms()[master];
+            let mut data = KinematicsData::new(&master_arm.model);
+            data.update(&master_arm.model, &vec![0.0; master_arm.model.dof()])
+                .map_err(|e| b.invalid(format!("arms.{master_name}"), e.to_string()))?;
+            // The normal in the master's tool frame is the same at every configuration.
+            let tool = master_arm.world_from_base * data.base_from_tool();
+            b.planar_rows(
+                relative_components,
+                &planar::in_frame(&m, tool.rotation.matrix()),
+                "relative.components",
+                &format!("arm {name}'s relative task (level 1)"),
+                &format!("arms {master_name} and {name} move only in parallel planes"),
+                &format!("{master_name}'s tool frame"),
+            )?;
+        }
+        if files[i].projector_components.is_some() {
+            notes.extend(b.planar_projector(
+                projector[i],
+                n,
+                &format!("arms.{name}.projector_components"),
+                name,
+            ));
         }
     }
     let relative_gain = b.gain(file.relative.gain.as_ref(), "relative.gain")?;
@@ -363,10 +415,54 @@ pub(crate) fn build(file: ScenarioFile, path: &Path, options: &LoadOptions) -> R
         .update(&rig, &initial_joints)
         .map_err(|e| b.invalid("arms", e.to_string()))?;
 
+    // A desired relative pose that planar arms cannot reach from their start (a start given,
+    // not solved from it).
+    for &i in &held {
+        let (Some(desired), Some(n), Some(m)) = (desired_relative[i], &planes[i], &planes[master])
+        else {
+            continue;
+        };
+        if independent || m.cross(n).norm() > 1e-9 {
+            continue;
+        }
+        let key = if files[i].relative_pose.is_some() {
+            format!("arms.{}.relative_pose", names[i])
+        } else {
+            "relative.pose".to_string()
+        };
+        notes.extend(b.off_plane_pose(
+            &desired,
+            &start.relative_pose(master, i),
+            &planar::in_frame(m, world_from_master_tool.rotation.matrix()),
+            &key,
+            &format!("arm {}'s relative task", names[i]),
+        ));
+    }
+
     // References.
-    let mut notes = Vec::new();
     let trajectory = b.trajectory(&file.task.segments, &world_from_master_tool)?;
     notes.extend(b.segments_after_the_end(&trajectory, duration_s));
+    if let Some(n) = &planes[master] {
+        for (i, (written, segment)) in file
+            .task
+            .segments
+            .iter()
+            .zip(&trajectory.segments)
+            .enumerate()
+        {
+            let key = |field: &str| format!("task.segments[{i}].{field}");
+            notes.extend(match (written, &segment.path) {
+                (SegmentFile::Line { velocity, .. }, SegmentPath::Line { displacement }) => {
+                    let field = if velocity.is_some() { "velocity" } else { "to" };
+                    b.off_plane_segment(displacement, n, &key(field), &master_name)
+                }
+                (SegmentFile::Circle { .. }, SegmentPath::Circle { u, v, .. }) => {
+                    b.off_plane_circle(&u.cross(v), n, &key("normal"), &master_name)
+                }
+                _ => None,
+            });
+        }
+    }
     let references = References {
         relative: (0..names.len())
             .map(|i| {
@@ -378,7 +474,14 @@ pub(crate) fn build(file: ScenarioFile, path: &Path, options: &LoadOptions) -> R
     };
 
     // Tasks below level 2, with their targets (default: the initial pose or joints, held).
-    let (lower_levels, tasks) = b.extra_tasks(&file.tasks, &rig, &start, &initial_joints)?;
+    let (lower_levels, tasks) = b.extra_tasks(
+        &file.tasks,
+        &rig,
+        &start,
+        &initial_joints,
+        &planes,
+        &mut notes,
+    )?;
     controller.lower_levels = lower_levels;
     controller
         .stack(&rig)
@@ -1308,6 +1411,8 @@ impl Builder<'_> {
         rig: &Rig,
         start: &RigData,
         q0: &[f64],
+        planes: &[Option<Vector3<f64>>],
+        notes: &mut Vec<Note>,
     ) -> Result<(Vec<Vec<Task>>, Vec<ExtraTask>)> {
         // Each task with its level as written, in the order listed.
         let mut tasks: Vec<(i64, Task)> = Vec::with_capacity(list.len());
@@ -1357,11 +1462,30 @@ impl Builder<'_> {
                     ..
                 } => {
                     let components = self.components(components.as_deref(), &key("components"))?;
+                    if let Some(n) = &planes[arm] {
+                        self.planar_rows(
+                            components,
+                            n,
+                            &key("components"),
+                            &format!("task '{name}'"),
+                            &format!("arm {arm_name} moves only in a plane"),
+                            "the world",
+                        )?;
+                    }
                     let gain = self.gain(gain.as_ref(), &key("gain"))?;
                     let target = match pose {
                         Some(p) => self.pose(Some(p), &key("pose"))?,
                         None => *start.world_from_tool(arm),
                     };
+                    if let (Some(n), Some(_)) = (&planes[arm], pose) {
+                        notes.extend(self.off_plane_pose(
+                            &target,
+                            start.world_from_tool(arm),
+                            n,
+                            &key("pose"),
+                            &format!("task '{name}'"),
+                        ));
+                    }
                     (
                         Task::tool_pose(name.clone(), arm)
                             .with_components(components)

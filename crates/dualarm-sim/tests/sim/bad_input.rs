@@ -1008,3 +1008,221 @@ fn a_segment_that_ends_after_the_run_is_noted_with_its_key_and_line() {
     // A note, not an error: it runs.
     assert_eq!(run_summary(&s).unwrap().failed_steps, 0);
 }
+
+// Defect: a rig of planar arms accepted task rows it can never move (z, rx, ry of arms turning
+// about z only), with no word: the rows stayed zero, the damped inverse damped the whole level
+// for ever (σ_min = 0; the relative error ten times larger than with x, y, rz), and the rows'
+// errors were never corrected. And a path out of the plane was followed only in its projection,
+// with no word either.
+
+#[test]
+fn a_planar_rig_refuses_rows_it_can_never_move_naming_them_and_their_line() {
+    // Written: the key's own line.
+    let text = base().replacen(
+        "components = [\"x\", \"y\", \"rz\"]",
+        "components = [\"x\", \"y\", \"z\", \"rz\"]",
+        1,
+    );
+    let line = format!(
+        "line {}",
+        line_of(&text, "components = [\"x\", \"y\", \"z\"")
+    );
+    assert_names(
+        &text,
+        "relative.components",
+        &[
+            "arms a and b move only in parallel planes (normal [0, 0, 1] in a's tool frame",
+            "arm b's relative task (level 1) can never move z (the rows [x, y, z, rz] are asked)",
+            "a subset of the plane's [x, y, rz]",
+            &line,
+        ],
+    );
+    // The default, all six: the table's line.
+    let text = base().replacen(
+        "[relative]\ncomponents = [\"x\", \"y\", \"rz\"]\n",
+        "[relative]\n",
+        1,
+    );
+    let line = format!("line {}", line_of(&text, "[relative]"));
+    assert_names(
+        &text,
+        "relative.components",
+        &[
+            "can never move z, rx, ry (the rows [x, y, z, rx, ry, rz] are asked; all six is the \
+             default when components is not given)",
+            &line,
+        ],
+    );
+    // The master's task, in the world.
+    let text = base().replace(
+        "[task]\ncomponents = [\"x\", \"y\", \"rz\"]",
+        "[task]\ncomponents = [\"x\", \"y\", \"rx\"]",
+    );
+    let line = format!(
+        "line {}",
+        line_of(&text, "components = [\"x\", \"y\", \"rx\"]")
+    );
+    assert_names(
+        &text,
+        "task.components",
+        &[
+            "arm a moves only in a plane (normal [0, 0, 1] in the world",
+            "the master's task (level 2) can never move rx",
+            &line,
+        ],
+    );
+    // A task below level 2.
+    let text = format!(
+        "{}\n[[tasks]]\ntype = \"tool_pose\"\nname = \"lift\"\nlevel = 3\narm = \"b\"\n\
+         components = [\"z\"]\n",
+        base()
+    );
+    let line = format!("line {}", line_of(&text, "components = [\"z\"]"));
+    assert_names(
+        &text,
+        "tasks[0].components",
+        &[
+            "arm b moves only in a plane",
+            "task 'lift' can never move z",
+            &line,
+        ],
+    );
+    // The arms' plane need not be the world's x-y plane: both bases rolled by 90° turn it to
+    // x-z, where y and rx, rz are what they cannot move.
+    let rolled = base()
+        .replacen(
+            "initial_joints = [0.3, 1.2, -0.6]",
+            "base = { rpy = [1.5707963267948966, 0.0, 0.0] }\ninitial_joints = [0.3, 1.2, -0.6]",
+            1,
+        )
+        .replace(
+            "rpy = [0.0, 0.0, 3.141592653589793] }",
+            "rpy = [1.5707963267948966, 0.0, 3.141592653589793] }",
+        )
+        .replace("velocity = [0.01, 0.0]", "velocity = [0.01, 0.0, 0.0]");
+    let text = rolled.replace(
+        "[task]\ncomponents = [\"x\", \"y\", \"rz\"]",
+        "[task]\ncomponents = [\"x\", \"z\", \"ry\"]",
+    );
+    Scenario::parse(&text, Path::new("ok.toml")).unwrap();
+    let text = rolled.replace(
+        "[task]\ncomponents = [\"x\", \"y\", \"rz\"]",
+        "[task]\ncomponents = [\"x\", \"z\", \"rz\"]",
+    );
+    assert_names(
+        &text,
+        "task.components",
+        &["normal [0, -1, 0] in the world", "can never move rz"],
+    );
+}
+
+#[test]
+fn a_planar_path_out_of_the_plane_is_noted_with_its_key_and_line() {
+    // A line with a z velocity the x, y, rz task does not control.
+    let text = base().replace("velocity = [0.01, 0.0]", "velocity = [0.01, 0.0, 0.02]");
+    let s = Scenario::parse(&text, Path::new("up.toml")).unwrap();
+    let notes: Vec<String> = s.notes.iter().map(|n| n.to_string()).collect();
+    assert_eq!(
+        notes,
+        [format!(
+            "scenario file up.toml: task.segments[0].velocity: the segment moves 0.01 m along the \
+             normal [0, 0, 1] of the plane arm a moves in, which it can never follow: its tool \
+             keeps to the plane, on the segment's projection onto it (line {})",
+            line_of(&text, "velocity = [0.01, 0.0, 0.02]")
+        )]
+    );
+    assert_eq!(run_summary(&s).unwrap().failed_steps, 0);
+    // In the plane, with a z of 0 written: no note.
+    let text = base().replace("velocity = [0.01, 0.0]", "velocity = [0.01, 0.0, 0.0]");
+    assert_eq!(
+        Scenario::parse(&text, Path::new("ok.toml")).unwrap().notes,
+        []
+    );
+    // A circle turning about x.
+    let text = base().replace(
+        "type = \"line\"\nvelocity = [0.01, 0.0]\nduration_s = 0.5",
+        "type = \"circle\"\nradius_m = 0.01\nnormal = [1.0, 0.0, 0.0]\n\
+         centre_direction = [0.0, 1.0, 0.0]\nperiod_s = 0.5",
+    );
+    let s = Scenario::parse(&text, Path::new("c.toml")).unwrap();
+    assert_eq!(s.notes.len(), 1, "{:?}", s.notes);
+    assert_eq!(s.notes[0].key, "task.segments[0].normal");
+    assert!(
+        s.notes[0]
+            .message
+            .contains("the circle's plane is not the plane arm a moves in")
+            && s.notes[0]
+                .message
+                .ends_with(&format!("(line {})", line_of(&text, "normal = [1.0"))),
+        "{}",
+        s.notes[0]
+    );
+    // A projector row the held arm never moves adds nothing: a note.
+    let text = base().replacen(
+        "initial_joints = [0.4, -1.0, 0.3]",
+        "initial_joints = [0.4, -1.0, 0.3]\nprojector_components = [\"x\", \"y\", \"z\"]",
+        1,
+    );
+    let s = Scenario::parse(&text, Path::new("p.toml")).unwrap();
+    assert_eq!(s.notes.len(), 1, "{:?}", s.notes);
+    assert_eq!(s.notes[0].key, "arms.b.projector_components");
+    assert!(
+        s.notes[0].message.contains("rows z are zero"),
+        "{}",
+        s.notes[0]
+    );
+}
+
+#[test]
+fn a_planar_pose_out_of_the_plane_is_noted_with_its_key_and_line() {
+    // B's relative pose at the start of the base scenario, then raised by 0.1 m and rolled by
+    // 0.2 rad: rows the relative task (x, y, rz) does not control, which B's given start keeps.
+    let reference = Scenario::parse(&base(), Path::new("ok.toml")).unwrap();
+    let relative = reference.references.relative[1].unwrap();
+    let p = relative.translation.vector;
+    let yaw = relative.rotation.euler_angles().2;
+    let pose = |z: f64, roll: f64| {
+        base().replace(
+            "[relative]\n",
+            &format!(
+                "[relative]\npose = {{ xyz = [{}, {}, {z}], rpy = [{roll}, 0.0, {yaw}] }}\n",
+                p.x, p.y
+            ),
+        )
+    };
+    assert_eq!(
+        Scenario::parse(&pose(0.0, 0.0), Path::new("ok.toml"))
+            .unwrap()
+            .notes,
+        []
+    );
+    let text = pose(0.1, 0.2);
+    let s = Scenario::parse(&text, Path::new("up.toml")).unwrap();
+    assert_eq!(s.notes.len(), 1, "{:?}", s.notes);
+    assert_eq!(s.notes[0].key, "relative.pose");
+    let message = &s.notes[0].message;
+    assert!(
+        message
+            .starts_with("this pose is 0.1 m along the normal [0, 0, 1] of the plane and 0.2 rad")
+            && message.contains("arm b's relative task can never reach")
+            && message.ends_with(&format!("(line {})", line_of(&text, "pose = {"))),
+        "{message}"
+    );
+    // A tool pose task's target above the plane.
+    let text = format!(
+        "{}\n[[tasks]]\ntype = \"tool_pose\"\nname = \"keep\"\nlevel = 3\narm = \"b\"\n\
+         components = [\"x\", \"y\"]\npose = {{ xyz = [2.0, 0.5, 0.3] }}\n",
+        base()
+    );
+    let s = Scenario::parse(&text, Path::new("t.toml")).unwrap();
+    assert_eq!(s.notes.len(), 1, "{:?}", s.notes);
+    assert_eq!(s.notes[0].key, "tasks[0].pose");
+    assert!(
+        s.notes[0]
+            .message
+            .starts_with("this pose is 0.3 m along the normal [0, 0, 1]")
+            && s.notes[0].message.contains("task 'keep' can never reach"),
+        "{}",
+        s.notes[0]
+    );
+}
