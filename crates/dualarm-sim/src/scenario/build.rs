@@ -1162,12 +1162,45 @@ impl Builder<'_> {
         } else {
             "the default ik_seed (the middle of each finite range)".to_string()
         };
+        // Where the pose is reached outside the ranges: the solve without them, from the same
+        // seed, says which joints leave them and by how much (only on this failing path).
+        let unbounded = vec![JointRange::UNBOUNDED; n];
+        let outside = ik::solve(
+            &arm.model,
+            &arm.world_from_base,
+            target,
+            frame,
+            rows,
+            &seed,
+            &unbounded,
+        )
+        .map(|q| {
+            let beyond: Vec<String> = q
+                .iter()
+                .zip(&ranges)
+                .enumerate()
+                .filter(|(_, (v, r))| !r.contains(**v))
+                .map(|(j, (v, r))| {
+                    format!(
+                        "q_{upper_name}{} = {v} beyond [{}, {}]",
+                        j + 1,
+                        r.lower,
+                        r.upper
+                    )
+                })
+                .collect();
+            format!(
+                " (without the ranges the solve from {from} reaches the pose with {})",
+                beyond.join(" and ")
+            )
+        })
+        .unwrap_or_default();
         Err(self.invalid(
             target_key,
             format!(
                 "the inverse kinematics of this pose finds no solution inside the joint ranges: \
                  from {from} it ends with {}, {:.3e} m and {:.3e} rad from the pose, and none of \
-                 {} other starts inside the ranges reaches it; move the pose, or give \
+                 {} other starts inside the ranges reaches it{outside}; move the pose, or give \
                  arms.{name}.initial_joints inside the ranges",
                 edges.join(" and "),
                 failure.position_error,

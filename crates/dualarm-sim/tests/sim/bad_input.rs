@@ -861,6 +861,9 @@ fn a_pose_without_a_solution_inside_the_ranges_names_the_pose_and_the_joint_on_i
             "from arms.b.ik_seed it ends with q_B4 = 2.0943951023931953 at the upper end of the \
              model's range [-2.0943951023931953, 2.0943951023931953] of joint 'a4'",
             "none of 16 other starts",
+            "(without the ranges the solve from arms.b.ik_seed reaches the pose with \
+             q_B4 = 2.519",
+            "beyond [-2.0943951023931953, 2.0943951023931953])",
             "give arms.b.initial_joints",
             &line,
         ],
@@ -928,6 +931,7 @@ fn an_initial_tool_is_solved_inside_the_joint_limits() {
             "finds no solution inside the joint ranges",
             "from arms.a.ik_seed it ends with q_A2 = 2 at the lower end of its joint limit \
              [2, 3.14] (arms.a.joint_limits)",
+            "reaches the pose with q_A2 = -1.9",
             &line,
         ],
     );
