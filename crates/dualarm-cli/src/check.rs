@@ -1,5 +1,6 @@
 //! `dualarm check SCENARIO`: loads and validates a scenario file as `dualarm run` would (models,
-//! initial poses, the controller built), writes nothing, and prints on stdout what it would run:
+//! initial poses, the controller built), writes nothing, prints the scenario's notes on stderr as
+//! `run` does, and on stdout what it would run:
 //! the arms and their joints in stacked order, the run, the stack level by level, the joint
 //! limits, the hard bounds and the claims.
 
@@ -22,6 +23,10 @@ pub struct CheckArgs {
 
 pub fn check(args: &CheckArgs) -> Result<()> {
     let scenario = Scenario::load_with(&args.scenario, &args.limits.load_options())?;
+    // The notes as `run` prints them (stderr: stdout is the description).
+    for note in &scenario.notes {
+        eprintln!("note: {note}");
+    }
     // The simulation builds the controller (and, with physics, the model), as `run` does first.
     let sim = Simulation::new(&scenario)?;
     print!("{}", sim.describe());

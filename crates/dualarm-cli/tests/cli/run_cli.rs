@@ -163,6 +163,12 @@ fn run_notes_a_segment_that_ends_after_the_run() {
     assert!(o.status.success(), "{}", stderr(&o));
     let note = note.replace("file s.toml", "file ./s.toml");
     assert!(stderr(&o).contains(&note), "{}", stderr(&o));
+    // And check, on stderr (stdout is the description).
+    let o = dualarm(&["check", "s.toml"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let note = note.replace("file ./s.toml", "file s.toml");
+    assert_eq!(stderr(&o).trim_end(), note, "{}", stderr(&o));
+    assert!(!String::from_utf8_lossy(&o.stdout).contains("note:"));
 }
 
 #[test]

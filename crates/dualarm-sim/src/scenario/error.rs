@@ -65,8 +65,9 @@ pub enum ScenarioError {
 
 /// A value that loads and runs, but may not do what was meant (a segment that ends after the
 /// run, a component the arms cannot move that no task controls): said once, when the file is
-/// loaded (`dualarm run` and `dualarm reproduce` print each on stderr as `note: …`). The message
-/// names the file, the key path and the key's line, as a [`ScenarioError`] does.
+/// loaded (`dualarm run`, `dualarm reproduce` and `dualarm check` print each on stderr as
+/// `note: …`). The message names the file, the key path and the key's line, as a
+/// [`ScenarioError`] does.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Note {
     /// The file.
