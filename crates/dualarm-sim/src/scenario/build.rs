@@ -154,7 +154,7 @@ pub(crate) fn build(file: ScenarioFile, path: &Path, options: &LoadOptions) -> R
                 &format!("arm {name} moves only in a plane"),
                 "the world",
             )?;
-        } else if let Some(m) = planes[master].filter(|m| m.cross(n).norm() <= 1e-9) {
+        } else if let Some(m) = planes[master].filter(|m| planar::parallel(m, n)) {
             let master_arm = &rig.arms()[master];
             let mut data = KinematicsData::new(&master_arm.model);
             data.update(&master_arm.model, &vec![0.0; master_arm.model.dof()])
@@ -422,7 +422,7 @@ pub(crate) fn build(file: ScenarioFile, path: &Path, options: &LoadOptions) -> R
         else {
             continue;
         };
-        if independent || m.cross(n).norm() > 1e-9 {
+        if independent || !planar::parallel(m, n) {
             continue;
         }
         let key = if files[i].relative_pose.is_some() {

@@ -187,7 +187,7 @@ impl Builder<'_> {
         key: &str,
         master: &str,
     ) -> Option<Note> {
-        (normal.cross(n).norm() > PARALLEL).then(|| {
+        (!parallel(normal, n)).then(|| {
             Note::new(
                 self.path,
                 key,
@@ -258,6 +258,11 @@ impl Builder<'_> {
             )
         })
     }
+}
+
+/// Whether two planes' unit normals are parallel (the planes parallel, maybe apart).
+pub(super) fn parallel(m: &Vector3<f64>, n: &Vector3<f64>) -> bool {
+    m.cross(n).norm() <= PARALLEL
 }
 
 /// `n` (world) in the frame whose rotation is `world_from_frame`.
