@@ -1115,6 +1115,11 @@ impl Builder<'_> {
             }
             Err(f) => f,
         };
+        // A planar arm never leaves its plane: a pose off it is named as such, whatever the
+        // solve ended on.
+        if let Some(off) = self.off_plane_target(arm, name, target, &seed, target_key) {
+            return Err(off);
+        }
         if failure.at_edges.is_empty() {
             return Err(ScenarioError::InverseKinematics {
                 path: self.path.to_path_buf(),

@@ -1230,3 +1230,46 @@ fn a_planar_pose_out_of_the_plane_is_noted_with_its_key_and_line() {
         s.notes[0]
     );
 }
+
+// Defect: an initial tool pose off a planar arm's plane (a z, a roll) failed as "inverse kinematics
+// did not converge ... the pose may be out of reach: try another ik_seed", which no seed mends.
+
+#[test]
+fn a_planar_start_off_the_plane_is_named_as_such() {
+    let text = base().replacen(
+        "initial_joints = [0.3, 1.2, -0.6]",
+        "initial_tool = { xyz = [1.0, 1.5, 0.1], rpy = [0.2, 0.0, 0.5] }",
+        1,
+    );
+    let line = format!("line {}", line_of(&text, "initial_tool = "));
+    assert_names(
+        &text,
+        "arms.a.initial_tool",
+        &[
+            "arm a moves only in a plane (normal [0, 0, 1] in the world",
+            "this pose is 0.1 m off it and 0.2 rad of turn out of it: no configuration reaches it",
+            &line,
+        ],
+    );
+    // A held arm solved from a relative pose off the plane: the pose's key.
+    let text = base()
+        .replace(
+            "initial_joints = [0.4, -1.0, 0.3]",
+            "ik_seed = [0.4, -1.0, 0.3]",
+        )
+        .replace(
+            "[relative]\n",
+            "[relative]\npose = { xyz = [0.2, 0.0, 0.05], rpy = [0.0, 0.0, 3.141592653589793] }\n",
+        );
+    assert_names(
+        &text,
+        "relative.pose",
+        &["arm b moves only in a plane", "0.05 m off it and 0 rad"],
+    );
+    // In the plane but out of reach: as before.
+    let text = base().replace(
+        "initial_joints = [0.3, 1.2, -0.6]",
+        "initial_tool = { xyz = [5.0, 0.0, 0.0] }",
+    );
+    assert_names(&text, "arms.a.initial_tool", &["did not converge"]);
+}

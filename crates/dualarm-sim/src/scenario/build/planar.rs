@@ -7,13 +7,13 @@
 //! is never corrected. Such a row is an error; a part of a reference that leaves the plane, in rows
 //! no task controls, is a note.
 
-use nalgebra::{Matrix3, Matrix6x3, Vector3};
+use nalgebra::{Matrix3, Matrix6x3, Rotation3, Vector3};
 
 use super::{Builder, Result};
 use crate::scenario::Note;
 use dualarm::kinematics::{Arm, KinematicsData};
 use dualarm::model::JointKind;
-use dualarm::spatial::{orientation_error, Component, Components, Pose};
+use dualarm::spatial::{Component, Components, Pose};
 
 /// Directions closer than this (the sine of their angle) count as parallel, and components below
 /// it as zero: the axes of a planar model file are parallel to rounding, far below it.
@@ -240,8 +240,7 @@ impl Builder<'_> {
         what: &str,
     ) -> Option<Note> {
         let along = (desired.translation.vector - start.translation.vector).dot(n);
-        let turn = orientation_error(&desired.rotation, &start.rotation);
-        let tilt = (turn - n * turn.dot(n)).norm();
+        let tilt = tilt(&desired.rotation, &start.rotation, n);
         let round = |x: f64| (x * 1e12).round() / 1e12;
         (along.abs() > PARALLEL || tilt > PARALLEL).then(|| {
             Note::new(
@@ -258,6 +257,49 @@ impl Builder<'_> {
             )
         })
     }
+}
+
+impl Builder<'_> {
+    /// An error at `key` if `arm` (named `name`) is planar and `target` (world) lies off its plane or turns out
+    /// of it (measured from the tool at `q`, any configuration: both stay the same), which no
+    /// configuration reaches.
+    pub(super) fn off_plane_target(
+        &self,
+        arm: &Arm,
+        name: &str,
+        target: &Pose,
+        q: &[f64],
+        key: &str,
+    ) -> Option<crate::scenario::ScenarioError> {
+        let n = plane_normal(arm)?;
+        let mut data = KinematicsData::new(&arm.model);
+        data.update(&arm.model, q).ok()?;
+        let tool = arm.world_from_base * data.base_from_tool();
+        let along = (target.translation.vector - tool.translation.vector).dot(&n);
+        let tilt = tilt(&target.rotation, &tool.rotation, &n);
+        let round = |x: f64| (x * 1e12).round() / 1e12;
+        (along.abs() > PARALLEL || tilt > PARALLEL).then(|| {
+            self.invalid(
+                key,
+                format!(
+                    "arm {name} moves only in a plane (normal {} in the world: every joint axis \
+                     along it), and this pose is {} m off it and {} rad of turn out of it: no \
+                     configuration reaches it (give a pose in the plane, turned about its normal)",
+                    vector(&n),
+                    round(along),
+                    round(tilt)
+                ),
+            )
+        })
+    }
+}
+
+/// The angle (rad) by which `desired` turns the plane's normal `n` out of it, against `start`
+/// (both `frame ← tool`): the tool's axis along `n` at the start, turned by `desired`, makes
+/// this angle with `n` (a turn about `n` alone gives 0).
+fn tilt(desired: &Rotation3<f64>, start: &Rotation3<f64>, n: &Vector3<f64>) -> f64 {
+    let turned = desired * start.inverse_transform_vector(n);
+    turned.cross(n).norm().atan2(turned.dot(n))
 }
 
 /// Whether two planes' unit normals are parallel (the planes parallel, maybe apart).
