@@ -1,8 +1,7 @@
 //! `dualarm check SCENARIO`: loads and validates a scenario file as `dualarm run` would (models,
 //! initial poses, the controller built), writes nothing, prints the scenario's notes on stderr as
-//! `run` does, and on stdout what it would run:
-//! the arms and their joints in stacked order, the run, the stack level by level, the joint
-//! limits, the hard bounds and the claims.
+//! `run` does, and on stdout what it would run: the arms and their joints in stacked order, the
+//! run, the stack level by level, the joint limits, the hard bounds and the claims.
 
 use std::path::PathBuf;
 
