@@ -17,13 +17,17 @@ enum RunError {
     Sim(SimError),
 }
 
+/// Runs the scenario at `path`; its notes (what loads but may not do what was meant) go into
+/// `notes`, to be warned of once the GIL is held again.
 fn run(
     path: &Path,
     out: Option<&Path>,
     force: bool,
     progress: &mut dyn FnMut(usize, usize) -> ControlFlow<()>,
+    notes: &mut Vec<String>,
 ) -> Result<Summary, RunError> {
     let scenario = Scenario::load(path).map_err(RunError::Scenario)?;
+    notes.extend(scenario.notes.iter().map(ToString::to_string));
     match out {
         None => {
             let mut sim = Simulation::new(&scenario).map_err(RunError::Sim)?;
@@ -85,8 +89,9 @@ pub fn run_scenario(
     // The run holds no GIL; every 1000 steps it takes it back to look for Ctrl-C and to call
     // `progress`. What either raises stops the run and is raised here.
     let mut raised: Option<PyErr> = None;
+    let mut notes = Vec::new();
     let result = py.detach(|| {
-        run(&path, out.as_deref(), force, &mut |done, total| {
+        let progress = &mut |done, total| {
             Python::attach(|py| {
                 let called = py.check_signals().and_then(|()| match &progress {
                     Some(f) => f.call1(py, (done, total)).map(drop),
@@ -100,8 +105,10 @@ pub fn run_scenario(
                     }
                 }
             })
-        })
+        };
+        run(&path, out.as_deref(), force, progress, &mut notes)
     });
+    warn_notes(py, &notes)?;
     if let Some(e) = raised {
         return Err(e);
     }
@@ -115,6 +122,18 @@ pub fn run_scenario(
         pyo3::exceptions::PyRuntimeError::new_err(format!("cannot serialise the summary: {e}"))
     })?;
     Ok(py.import("json")?.call_method1("loads", (text,))?.unbind())
+}
+
+/// Each of a scenario's notes as a `UserWarning` (what `dualarm run` prints as `note: ...`); an
+/// error where the warnings filter turns them into errors.
+fn warn_notes(py: Python<'_>, notes: &[String]) -> PyResult<()> {
+    let category = py.get_type::<pyo3::exceptions::PyUserWarning>();
+    for note in notes {
+        let text = std::ffi::CString::new(format!("note: {note}"))
+            .unwrap_or_else(|_| c"note: (a note with a NUL byte)".to_owned());
+        PyErr::warn(py, category.as_any(), &text, 1)?;
+    }
+    Ok(())
 }
 
 /// A pose (4, 4) and a twist (6,).
@@ -227,6 +246,15 @@ impl PyScenario {
         Ok(d)
     }
 
+    /// What the file asks that loads but may not do what was meant (a reference segment that ends
+    /// after the run, a target out of a planar rig's plane, ...), each naming the file, the key and
+    /// its line: the `note: ...` lines `dualarm run` prints, warned of (UserWarning) by
+    /// `load_scenario`. Empty for every shipped scenario.
+    #[getter]
+    fn notes(&self) -> Vec<String> {
+        self.scenario.notes.iter().map(ToString::to_string).collect()
+    }
+
     /// The scenario in words, as `dualarm check` prints it: the file, the run, the arms in stacked
     /// order, the stack level by level (as the simulator builds it), the joint limits, the hard
     /// bounds and the claims.
@@ -295,7 +323,9 @@ impl PyScenario {
 }
 
 /// Loads and validates a scenario file (see the repository's `docs/scenarios.md`) without running
-/// it: its rig, stack, initial state and references, for a control loop written in Python.
+/// it: its rig, stack, initial state and references, for a control loop written in Python. Each of
+/// its notes (`Scenario.notes`: what loads but may not do what was meant) is warned of as a
+/// UserWarning.
 ///
 /// Raises:
 ///     dualarm.ScenarioError: the file (or a model it names) cannot be read or validated; the
@@ -305,6 +335,8 @@ pub fn load_scenario(py: Python<'_>, path: PathBuf) -> PyResult<PyScenario> {
     let scenario = py
         .detach(|| Scenario::load(&path))
         .map_err(|e| scenario_error(&e))?;
+    let notes: Vec<String> = scenario.notes.iter().map(ToString::to_string).collect();
+    warn_notes(py, &notes)?;
     Ok(PyScenario {
         scenario,
         cursor: 0,

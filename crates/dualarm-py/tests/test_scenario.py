@@ -250,3 +250,17 @@ def test_an_exception_at_the_last_call_of_progress_also_writes_nothing(tmp_path)
     with pytest.raises(RuntimeError, match="at the end"):
         dualarm.run_scenario(long_scenario(tmp_path, 1.0), out=out, progress=stop_at_the_end)
     assert not out.exists()
+
+
+def test_a_scenarios_notes_are_warned_of_on_load_and_run(tmp_path):
+    """A segment that ends after the run loads with a note (`dualarm run` prints it): Python warns
+    of it, and lists it in `Scenario.notes`; a shipped scenario has none."""
+    path = tmp_path / "long_segment.toml"
+    path.write_text(small_scenario().replace("duration_s = 0.5", "duration_s = 2.5"))
+    with pytest.warns(UserWarning, match=r"note: scenario file .*long_segment\.toml: task\.segments") as caught:
+        scenario = dualarm.load_scenario(path)
+    assert len(caught) == len(scenario.notes) == 1
+    assert "(line " in scenario.notes[0]
+    with pytest.warns(UserWarning, match="note: "):
+        dualarm.run_scenario(path)
+    assert dualarm.load_scenario(CASE_B).notes == []

@@ -498,6 +498,10 @@ class Scenario:
     @property
     def relative_targets(self) -> Dict[str, FloatArray]:
         """The held arms' relative-pose tasks and their (4, 4) targets, held."""
+    @property
+    def notes(self) -> List[str]:
+        """What the file asks that loads but may not do what was meant, each naming the file, the
+        key and its line (``dualarm run``'s ``note:`` lines; warned of as UserWarning on load)."""
     def describe(self) -> str:
         """The scenario in words, as ``dualarm check`` prints it (arms in stacked order, the stack
         level by level, joint limits, hard bounds, claims)."""
@@ -508,7 +512,8 @@ class Scenario:
         """The master's (pose (4, 4), twist (6,)) at time ``t`` (s)."""
 
 def load_scenario(path: Union[str, "os.PathLike[str]"]) -> Scenario:
-    """Loads and validates a scenario file without running it."""
+    """Loads and validates a scenario file without running it; its notes (``Scenario.notes``)
+    are warned of as UserWarning."""
 
 def load_model(
     path: Union[str, "os.PathLike[str]"],
@@ -529,4 +534,5 @@ def run_scenario(
     them in its place when complete (as ``dualarm run --out``: the directory is replaced as a
     whole, never left mixed). ``progress(done, total)`` is called every 1000 steps and at the
     end; an exception it raises, or KeyboardInterrupt (Ctrl-C, looked for at the same times),
-    stops the run and is raised, with ``out`` left as it was."""
+    stops the run and is raised, with ``out`` left as it was. The scenario's notes are warned of
+    (UserWarning), as ``load_scenario`` does."""
