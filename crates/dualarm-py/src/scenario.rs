@@ -252,7 +252,11 @@ impl PyScenario {
     /// `load_scenario`. Empty for every shipped scenario.
     #[getter]
     fn notes(&self) -> Vec<String> {
-        self.scenario.notes.iter().map(ToString::to_string).collect()
+        self.scenario
+            .notes
+            .iter()
+            .map(ToString::to_string)
+            .collect()
     }
 
     /// The scenario in words, as `dualarm check` prints it: the file, the run, the arms in stacked
