@@ -31,17 +31,31 @@ pub fn parse_list(text: &str, what: &str) -> Result<Vec<f64>> {
         .collect()
 }
 
+/// One model file and, for a URDF, the chain in it (`kinematics`, `model`).
 #[derive(Args)]
-pub struct KinematicsArgs {
+pub struct ModelFile {
     /// Model file: a DH table (.toml) or a URDF (.urdf).
     #[arg(long)]
-    model: PathBuf,
+    pub model: PathBuf,
     /// URDF only: the base link (default: the root link).
     #[arg(long)]
     base_link: Option<String>,
     /// URDF only: the tip link (default: the only leaf).
     #[arg(long)]
     tip_link: Option<String>,
+}
+
+impl ModelFile {
+    /// The chain it names.
+    pub fn load(&self) -> Result<SerialChain> {
+        load(&self.model, &self.base_link, &self.tip_link)
+    }
+}
+
+#[derive(Args)]
+pub struct KinematicsArgs {
+    #[command(flatten)]
+    file: ModelFile,
     /// Joint positions, comma-separated (rad or m), e.g. `--q -0.5,1.2,0`.
     #[arg(long, allow_hyphen_values = true)]
     q: String,
@@ -153,7 +167,7 @@ fn check_finite(
 }
 
 pub fn run_kinematics(args: &KinematicsArgs) -> Result<()> {
-    let model = load(&args.model, &args.base_link, &args.tip_link)?;
+    let model = args.file.load()?;
     let q = joint_values(&args.q, "--q", &model)?;
     let mut data = KinematicsData::new(&model);
     data.update(&model, &q)?;

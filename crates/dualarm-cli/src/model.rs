@@ -1,34 +1,26 @@
 //! `dualarm model --model FILE`: what a model file loads into, for a user checking an import
 //! (which joints a URDF's chain took, their ranges and speed limits, where the tool is at zero).
 
-use std::fmt::Write as _;
-use std::path::PathBuf;
-
 use anyhow::Result;
 use clap::Args;
 use dualarm::kinematics::KinematicsData;
-use dualarm::model::{load_model, ChainSelection, JointKind, SerialChain};
+use dualarm::model::{JointKind, SerialChain};
+use std::fmt::Write as _;
+
+use crate::kinematics::ModelFile;
 
 #[derive(Args)]
 pub struct ModelArgs {
-    /// Model file: a DH table (.toml) or a URDF (.urdf).
-    #[arg(long)]
-    model: PathBuf,
-    /// URDF only: the base link (default: the root link).
-    #[arg(long)]
-    base_link: Option<String>,
-    /// URDF only: the tip link (default: the only leaf).
-    #[arg(long)]
-    tip_link: Option<String>,
+    #[command(flatten)]
+    file: ModelFile,
 }
 
 pub fn run_model(args: &ModelArgs) -> Result<()> {
-    let selection = ChainSelection {
-        base_link: args.base_link.clone(),
-        tip_link: args.tip_link.clone(),
-    };
-    let chain = load_model(&args.model, &selection)?;
-    print!("{}", describe(&args.model.display().to_string(), &chain)?);
+    let chain = args.file.load()?;
+    print!(
+        "{}",
+        describe(&args.file.model.display().to_string(), &chain)?
+    );
     Ok(())
 }
 

@@ -1096,15 +1096,18 @@ impl Builder<'_> {
                 ),
             ));
         }
-        let solved = ik::solve(
-            &arm.model,
-            &arm.world_from_base,
-            target,
-            frame,
-            rows,
-            &seed,
-            &ranges,
-        );
+        let solve_within = |ranges: &[JointRange]| {
+            ik::solve(
+                &arm.model,
+                &arm.world_from_base,
+                target,
+                frame,
+                rows,
+                &seed,
+                ranges,
+            )
+        };
+        let solved = solve_within(&ranges);
         let failure = match solved {
             Ok(q) => {
                 debug_assert!(
@@ -1169,37 +1172,28 @@ impl Builder<'_> {
         };
         // Where the pose is reached outside the ranges: the solve without them, from the same
         // seed, says which joints leave them and by how much (only on this failing path).
-        let unbounded = vec![JointRange::UNBOUNDED; n];
-        let outside = ik::solve(
-            &arm.model,
-            &arm.world_from_base,
-            target,
-            frame,
-            rows,
-            &seed,
-            &unbounded,
-        )
-        .map(|q| {
-            let beyond: Vec<String> = q
-                .iter()
-                .zip(&ranges)
-                .enumerate()
-                .filter(|(_, (v, r))| !r.contains(**v))
-                .map(|(j, (v, r))| {
-                    format!(
-                        "q_{upper_name}{} = {v} beyond [{}, {}]",
-                        j + 1,
-                        r.lower,
-                        r.upper
-                    )
-                })
-                .collect();
-            format!(
-                " (without the ranges the solve from {from} reaches the pose with {})",
-                beyond.join(" and ")
-            )
-        })
-        .unwrap_or_default();
+        let outside = solve_within(&vec![JointRange::UNBOUNDED; n])
+            .map(|q| {
+                let beyond: Vec<String> = q
+                    .iter()
+                    .zip(&ranges)
+                    .enumerate()
+                    .filter(|(_, (v, r))| !r.contains(**v))
+                    .map(|(j, (v, r))| {
+                        format!(
+                            "q_{upper_name}{} = {v} beyond [{}, {}]",
+                            j + 1,
+                            r.lower,
+                            r.upper
+                        )
+                    })
+                    .collect();
+                format!(
+                    " (without the ranges the solve from {from} reaches the pose with {})",
+                    beyond.join(" and ")
+                )
+            })
+            .unwrap_or_default();
         Err(self.invalid(
             target_key,
             format!(
