@@ -17,8 +17,8 @@
 //! of that iteration's Jacobian (its column zeroed, until no free joint pushes out), so that the
 //! other joints do the work. A solve that ends on an edge with an error left (the solution from
 //! that seed lies outside the ranges) is started again from [`RESTARTS`] other points of the
-//! ranges, drawn by a fixed-seed generator (deterministic), still pulled towards the seed; the
-//! first that converges is the solution. A solve that never touches an edge takes exactly the
+//! ranges, drawn by a fixed-seed generator (deterministic), still pulled towards the seed; of the
+//! solutions they reach, the one nearest to the seed is the solution. A solve that never touches an edge takes exactly the
 //! steps it took before the ranges were kept.
 
 use nalgebra::{DMatrix, DVector, Matrix3};
@@ -88,15 +88,47 @@ pub fn solve(
     if failure.at_edges.is_empty() {
         return Err(failure);
     }
-    let mut rng = Rng::new(RESTART_SEED);
-    for _ in 0..RESTARTS {
-        let start: Vec<f64> = ranges.iter().map(|r| restart(r, &mut rng)).collect();
-        if let Ok(q) = problem.descend(&start, &preferred) {
-            return Ok(q);
+    // Of the restarts' solutions, the one nearest to the seed (the first of equals): the seed
+    // picks the branch and, for a redundant arm, the posture, as it does when its own solve ends.
+    let nearest = restart_solutions(&problem, &preferred)
+        .into_iter()
+        .map(|q| (distance(&q, &preferred), q))
+        .fold(None::<(f64, Vec<f64>)>, |best, (d, q)| match best {
+            Some((b, _)) if b <= d => best,
+            _ => Some((d, q)),
+        });
+    match nearest {
+        Some((_, q)) => Ok(q),
+        None => {
+            failure.starts = 1 + RESTARTS;
+            Err(failure)
         }
     }
-    failure.starts = 1 + RESTARTS;
-    Err(failure)
+}
+
+/// The solutions the [`RESTARTS`] starts (drawn by a fixed-seed generator inside the ranges)
+/// converge to, pulled towards `preferred`, in the order of the starts.
+fn restart_solutions(problem: &Problem<'_>, preferred: &[f64]) -> Vec<Vec<f64>> {
+    let mut rng = Rng::new(RESTART_SEED);
+    (0..RESTARTS)
+        .map(|_| {
+            problem
+                .ranges
+                .iter()
+                .map(|r| restart(r, &mut rng))
+                .collect::<Vec<f64>>()
+        })
+        .filter_map(|start| problem.descend(&start, preferred).ok())
+        .collect()
+}
+
+/// The Euclidean distance of two joint vectors (rad or m).
+fn distance(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y) * (x - y))
+        .sum::<f64>()
+        .sqrt()
 }
 
 /// A start drawn in `range` (an infinite end: a turn beyond the other end, or [−π, π]).
@@ -411,5 +443,54 @@ mod tests {
         assert_eq!(failure.at_edges[0].0, 0, "{failure:?}");
         assert_eq!(failure.at_edges[0].1, 0.1, "{failure:?}");
         assert!(failure.position_error > 1e-3, "{failure:?}");
+    }
+
+    // The restarts reach several solutions of a redundant arm (a 3R on a position; its continuous
+    // joints may also end a turn apart): the one nearest to the seed is taken, not the first
+    // found (here 3.9 rad from the seed instead of 6.1).
+    #[test]
+    fn of_the_restarts_solutions_the_nearest_to_the_seed_is_taken() {
+        use dualarm::spatial::Component;
+        let model = planar_chain(&[1.0, 1.0, 0.5]);
+        let target = pose_from_xyz_rpy([-0.49124429076473675, -1.5920442731371316, 0.0], [0.0; 3]);
+        let rows = Components::from_list(&[Component::X, Component::Y]);
+        let seed = [-0.21227801642891775, 0.2764982209706828, 1.7764955778672373];
+        let ranges = [
+            JointRange::UNBOUNDED,
+            JointRange {
+                lower: 0.2643779027149773,
+                upper: 1.0201456996215534,
+            },
+            JointRange::UNBOUNDED,
+        ];
+        let problem = Problem {
+            model: &model,
+            world_from_base: &Pose::identity(),
+            target: &target,
+            frame: &Matrix3::identity(),
+            rows,
+            ranges: &ranges,
+        };
+        // The seed's own solve ends on an edge: the restarts run.
+        let failure = problem.descend(&seed, &seed).unwrap_err();
+        assert!(!failure.at_edges.is_empty(), "{failure:?}");
+        let all = restart_solutions(&problem, &seed);
+        let distances: Vec<f64> = all.iter().map(|s| distance(s, &seed)).collect();
+        let nearest = distances.iter().cloned().fold(f64::INFINITY, f64::min);
+        assert!(distances[0] > nearest + 1.0, "{distances:?}");
+        let q = solve(
+            &model,
+            &Pose::identity(),
+            &target,
+            &Matrix3::identity(),
+            rows,
+            &seed,
+            &ranges,
+        )
+        .unwrap();
+        assert_eq!(distance(&q, &seed), nearest, "{q:?} among {all:?}");
+        assert!(ranges[1].contains(q[1]));
+        let tool = reached(&model, &q);
+        assert!((tool.translation.vector - target.translation.vector).norm() < 1e-10);
     }
 }
