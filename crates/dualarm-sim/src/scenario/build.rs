@@ -683,7 +683,8 @@ impl Builder<'_> {
         };
         load_model(&file, &selection).map_err(|source| {
             // An error of the chain's selection is the selecting key's: a link the URDF does not
-            // have, or a link given for a DH table (which is one chain); the rest the model's.
+            // have, a link given for a DH table (which is one chain), a tree of several leaves
+            // and no tip link chosen (the missing `tip_link`); the rest the model's.
             let link_key = match &source {
                 ModelError::UnknownLink { link, .. } => {
                     if arm.base_link.as_ref() == Some(link) {
@@ -701,6 +702,7 @@ impl Builder<'_> {
                         Some("tip_link")
                     }
                 }
+                ModelError::SeveralLeaves { .. } => Some("tip_link"),
                 _ => None,
             };
             ScenarioError::Model {

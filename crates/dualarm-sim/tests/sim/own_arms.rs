@@ -315,3 +315,18 @@ fn the_paper_form_keeps_the_master_on_its_path_under_acceleration_bounds() {
         summary.max_path_error_m
     );
 }
+
+/// The Panda URDF has branches below its base (the hand's fingers): without `tip_link` the error
+/// is the missing key's, `arms.b.tip_link` at its table's line, and lists the leaves to choose from
+/// (it named `arms.b.model`).
+#[test]
+fn a_urdf_of_several_leaves_without_a_tip_link_names_the_tip_link_key() {
+    let tip = "tip_link = \"panda_hand_tcp\"\n";
+    let e = three_arms(|t| {
+        assert!(t.contains(tip));
+        t.replacen(tip, "", 1)
+    })
+    .unwrap_err();
+    assert!(e.contains("arms.b.tip_link"), "{e}");
+    assert!(e.contains("panda_hand_tcp") && e.contains("(line "), "{e}");
+}
