@@ -240,11 +240,11 @@ impl BoundedSolver {
         }
     }
 
-    /// The joints that the level of `outcome` (the last [`BoundedSolver::solve_level`]) holds at
-    /// an edge, in the order they were saturated: `outcome.saturated` of them (none when the level
-    /// fitted without a homotopy).
-    pub(crate) fn saturated(&self, outcome: &LevelOutcome) -> &[usize] {
-        &self.active[..outcome.saturated.min(self.active.len())]
+    /// The joints that the last [`BoundedSolver::solve_level`]'s level holds at an edge, in the
+    /// order they were saturated (its outcome's `saturated` of them; none when the level fitted
+    /// without a homotopy).
+    pub(crate) fn saturated(&self) -> &[usize] {
+        &self.active
     }
 
     /// Solves one level inside the box (module docs). `x` holds `x₀` on entry (inside the box) and
@@ -272,6 +272,9 @@ impl BoundedSolver {
         mut q: F,
     ) -> LevelOutcome {
         let n = self.n;
+        // No joint held until the homotopy holds one (a level that fits returns before it).
+        self.active.clear();
+        self.upper_side.clear();
         // An orthogonal projector keeps the vectors of its range: the rows of M and Qᵀe_j are
         // there, so Q·w = w and no projection of them is needed.
         self.projector = projector && !identity;

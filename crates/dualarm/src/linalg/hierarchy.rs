@@ -591,7 +591,7 @@ impl Hierarchy {
                 },
             );
             reports[k].scale = outcome.scale;
-            let saturated = bounded.saturated(&outcome);
+            let saturated = bounded.saturated();
             held[k * n..k * n + saturated.len()].copy_from_slice(saturated);
             reports[k].saturated = u16::try_from(saturated.len()).unwrap_or(u16::MAX);
             reports[k].limiting_joint = outcome.limiting.and_then(|j| u16::try_from(j).ok());
