@@ -216,37 +216,32 @@ impl RunLog {
                         &column,
                         format!(
                             "a run logs the desired and actual tool positions of every arm, here \
-                             arm '{arm}': {arm}_des_x, {arm}_des_y, {arm}_des_z, {arm}_x, {arm}_y, \
-                             {arm}_z"
+                             arm '{arm}': {}",
+                            tool_columns(arm).join(", ")
                         ),
                     ));
                 }
             }
-            let positions = self.joints(arm);
-            let velocities = (1..)
-                .take_while(|i| self.has(&format!("dq{arm}{i}")))
-                .count();
+            let positions = self.numbered(&format!("q{arm}"));
+            let velocities = self.numbered(&format!("dq{arm}"));
             if positions == 0 {
                 return Err(missing(
                     &format!("q{arm}1"),
                     format!("a run logs the joint positions of every arm, here arm '{arm}'"),
                 ));
             }
-            if velocities < positions {
+            if positions != velocities {
+                // The shorter list misses the column after its last.
+                let (short, count, have, want) = if velocities < positions {
+                    ("dq", velocities, "joint position", "commanded velocity")
+                } else {
+                    ("q", positions, "commanded velocity", "joint position")
+                };
                 return Err(missing(
-                    &format!("dq{arm}{}", velocities + 1),
+                    &format!("{short}{arm}{}", count + 1),
                     format!(
-                        "arm '{arm}' has {positions} joint position columns: a run logs a \
-                         commanded velocity for each"
-                    ),
-                ));
-            }
-            if positions < velocities {
-                return Err(missing(
-                    &format!("q{arm}{}", positions + 1),
-                    format!(
-                        "arm '{arm}' has {velocities} commanded velocity columns: a run logs a \
-                         joint position for each"
+                        "arm '{arm}' has {} {have} columns: a run logs a {want} for each",
+                        positions.max(velocities)
                     ),
                 ));
             }
@@ -321,8 +316,13 @@ impl RunLog {
 
     /// The number of joints of arm `arm` (columns `q<arm>1, q<arm>2, …`).
     pub fn joints(&self, arm: &str) -> usize {
+        self.numbered(&format!("q{arm}"))
+    }
+
+    /// How many columns `<prefix>1, <prefix>2, …` the log has in a row from 1.
+    fn numbered(&self, prefix: &str) -> usize {
         (1..)
-            .take_while(|i| self.column(&format!("q{arm}{i}")).is_some())
+            .take_while(|i| self.has(&format!("{prefix}{i}")))
             .count()
     }
 

@@ -21,7 +21,7 @@ use dualarm::controller::{
 use dualarm::kinematics::{Arm, KinematicsData, Rig, RigData};
 use dualarm::linalg::{HierarchyForm, InverseMethod};
 use dualarm::model::dh::XyzRpy;
-use dualarm::model::{load_model, ChainSelection, JointKind, JointRange, ModelError, SerialChain};
+use dualarm::model::{load_model, ChainSelection, JointRange, ModelError, SerialChain};
 use dualarm::spatial::{unit_vector, Component, Components, OrientationError, Pose};
 
 type Result<T> = std::result::Result<T, ScenarioError>;
@@ -1061,8 +1061,7 @@ impl Builder<'_> {
             None => Self::default_seed(&arm.model),
         };
         // The model's ranges narrowed by the joint limits (a limit lies inside ±1000, a model's
-        // range may be infinite; a limit that does not overlap the model's range is empty here,
-        // and no start lies in it).
+        // range may be infinite).
         let ranges: Vec<JointRange> = arm
             .model
             .ranges()
@@ -1077,27 +1076,8 @@ impl Builder<'_> {
             .collect();
         let name = arm_key.strip_prefix("arms.").unwrap_or(arm_key);
         let upper_name = name.to_uppercase();
-        // (Only a limit can empty a range: a model's ranges are not empty.)
-        let empty = (0..n).find_map(|j| {
-            let l = limits[j]?;
-            (ranges[j].lower > ranges[j].upper).then_some((j, l))
-        });
-        if let Some((j, limit)) = empty {
-            let model = &arm.model.joints()[j].range;
-            return Err(self.invalid(
-                target_key,
-                format!(
-                    "the inverse kinematics of this pose has no start: the joint limit [{}, {}] \
-                     of q_{upper_name}{} (arms.{name}.joint_limits) lies outside the model's range \
-                     [{}, {}]",
-                    limit.lower,
-                    limit.upper,
-                    j + 1,
-                    model.lower,
-                    model.upper
-                ),
-            ));
-        }
+        // (Not empty: `hard_bounds`, which runs before any IK, refuses a limit that does not
+        // meet its model's range.)
         let solve_within = |ranges: &[JointRange]| {
             ik::solve(
                 &arm.model,
@@ -1820,11 +1800,9 @@ impl Builder<'_> {
                         ));
                     }
                     let index = self.limited_joint(arm, *joint, names, &format!("{key}.joint"))?;
-                    let unit =
-                        match names.rig.arms()[index].model.joints()[*joint as usize - 1].kind {
-                            JointKind::Revolute => "rad",
-                            JointKind::Prismatic => "m",
-                        };
+                    let unit = names.rig.arms()[index].model.joints()[*joint as usize - 1]
+                        .kind
+                        .unit();
                     (
                         id,
                         paper,

@@ -93,10 +93,7 @@ pub fn solve(
     let nearest = restart_solutions(&problem, &preferred)
         .into_iter()
         .map(|q| (distance(&q, &preferred), q))
-        .fold(None::<(f64, Vec<f64>)>, |best, (d, q)| match best {
-            Some((b, _)) if b <= d => best,
-            _ => Some((d, q)),
-        });
+        .min_by(|a, b| a.0.total_cmp(&b.0));
     match nearest {
         Some((_, q)) => Ok(q),
         None => {

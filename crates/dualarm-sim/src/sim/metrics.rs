@@ -8,7 +8,6 @@ use crate::sim::simulation::FailedStep;
 use crate::sim::wrench::InternalWrenchSummary;
 use crate::sim::SimError;
 use dualarm::controller::{JointBound, StepOutcome, StepStatus};
-use dualarm::model::JointKind;
 
 /// The figures of one joint limit over a run.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -846,10 +845,7 @@ fn bound_tracks(scenario: &Scenario) -> Vec<BoundTrack> {
                 arm: rig.names()[arm].clone(),
                 joint: local + 1,
                 index,
-                unit: match rig.arms()[arm].model.joints()[local].kind {
-                    JointKind::Revolute => "rad",
-                    JointKind::Prismatic => "m",
-                },
+                unit: rig.arms()[arm].model.joints()[local].kind.unit(),
                 bound,
                 min_margin: f64::INFINITY,
                 max_speed: 0.0,

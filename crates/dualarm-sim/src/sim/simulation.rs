@@ -402,11 +402,7 @@ impl Simulation {
                 }
             }
             if (k + 1) % 1000 == 0 && (k + 1) < total && progress(k + 1, total).is_break() {
-                return Err(SimError::Stopped {
-                    scenario: self.scenario.name.clone(),
-                    done: k + 1,
-                    total,
-                });
+                return Err(self.stopped(k + 1));
             }
         }
         if let Some(d) = self.diverged {
@@ -418,16 +414,21 @@ impl Simulation {
         // A stop asked at the last call is a stop too (nothing written): a caller that stops a
         // run, e.g. on Ctrl-C, gets no output whenever it asks.
         if progress(total, total).is_break() {
-            return Err(SimError::Stopped {
-                scenario: self.scenario.name.clone(),
-                done: total,
-                total,
-            });
+            return Err(self.stopped(total));
         }
         if let Some(log) = log {
             log.flush().map_err(SimError::Log)?;
         }
         Ok(self.summary())
+    }
+
+    /// [`SimError::Stopped`] after `done` of the run's steps.
+    fn stopped(&self, done: usize) -> SimError {
+        SimError::Stopped {
+            scenario: self.scenario.name.clone(),
+            done,
+            total: self.total_steps(),
+        }
     }
 
     /// The summary of the steps evaluated so far.

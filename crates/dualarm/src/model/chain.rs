@@ -14,6 +14,17 @@ pub enum JointKind {
     Prismatic,
 }
 
+impl JointKind {
+    /// The unit of the joint variable: `"rad"` (revolute) or `"m"` (prismatic), as in summaries,
+    /// figures and messages.
+    pub fn unit(self) -> &'static str {
+        match self {
+            JointKind::Revolute => "rad",
+            JointKind::Prismatic => "m",
+        }
+    }
+}
+
 /// The range of a joint variable, in the user's joint variable `q` (rad or m).
 ///
 /// A continuous joint has `lower = -∞`, `upper = +∞`.
