@@ -126,5 +126,5 @@ fn short(x: f64) -> f64 {
     if x.abs() < 1e-12 {
         return 0.0; // also no "-0"
     }
-    format!("{x:.5e}").parse().unwrap_or(x)
+    dualarm::range::round_significant(x, 6)
 }

@@ -349,11 +349,7 @@ fn limit_lines(lines: &LimitLines, vertical: bool, data: (f64, f64)) -> Vec<RefL
 
 /// `v` to 6 significant digits, for labels (a band computed as q_T − q_L is 0.15000000000000002).
 fn round_sig(v: f64) -> f64 {
-    if v == 0.0 || !v.is_finite() {
-        return v;
-    }
-    let scale = 10f64.powi(5 - v.abs().log10().floor() as i32);
-    (v * scale).round() / scale
+    dualarm::range::round_significant(v, 6)
 }
 
 fn range_of(v: &[f64]) -> (f64, f64) {

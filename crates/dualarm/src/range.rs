@@ -88,6 +88,16 @@ impl std::fmt::Display for ValueRange {
     }
 }
 
+/// `v` rounded to `digits` significant digits (at least 1), as the nearest `f64` to that decimal,
+/// so that it prints in its shortest form: `0.15` for `0.15000000000000002` (a threshold computed
+/// as a limit plus a band), `6.28319` for 2π at six digits. Not finite: `v` itself.
+pub fn round_significant(v: f64, digits: usize) -> f64 {
+    if !v.is_finite() {
+        return v;
+    }
+    format!("{v:.*e}", digits.max(1) - 1).parse().unwrap_or(v)
+}
+
 /// A number as a reader writes it: `1000`, `0.04`, `1e6`, `1e-6`, `5e-324`.
 pub fn short(v: f64) -> String {
     if v == 0.0 || !v.is_finite() || (1e-3..1e4).contains(&v.abs()) {
@@ -121,6 +131,21 @@ pub const MAX_JOINTS: usize = 64;
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn rounding_to_significant_digits_gives_the_shortest_decimal() {
+        assert_eq!(round_significant(0.1 + 0.05, 6).to_string(), "0.15");
+        assert_eq!(
+            round_significant(std::f64::consts::TAU, 6).to_string(),
+            "6.28319"
+        );
+        assert_eq!(round_significant(-2.0944e-5, 3), -2.09e-5);
+        assert_eq!(round_significant(123456789.0, 2), 1.2e8);
+        assert_eq!(round_significant(0.0, 4), 0.0);
+        assert!(round_significant(f64::NAN, 4).is_nan());
+        assert_eq!(round_significant(f64::INFINITY, 4), f64::INFINITY);
+        assert_eq!(round_significant(0.123, 0), 0.1);
+    }
 
     #[test]
     fn ends_and_messages() {

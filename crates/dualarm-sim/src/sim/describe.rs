@@ -4,6 +4,7 @@ use std::fmt::Write as _;
 
 use dualarm::controller::{Controller, PriorityMode, Task, TaskKind};
 use dualarm::kinematics::Rig;
+use dualarm::range::round_significant;
 
 use crate::scenario::Scenario;
 #[cfg(doc)]
@@ -155,7 +156,7 @@ pub fn describe(scenario: &Scenario, controller: &Controller) -> String {
 
 /// `x` to nine significant digits, in its shortest form (`0.15`, not `0.15000000000000002`).
 fn num(x: f64) -> f64 {
-    format!("{x:.8e}").parse().unwrap_or(x)
+    round_significant(x, 9)
 }
 
 /// A task's kind in words, with its arms' names.
